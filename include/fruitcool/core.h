@@ -325,6 +325,19 @@ FC_API int fc_parse_double(const char *s, double *v);
 /** Parse a whole string as a long; 0 on success. */
 FC_API int fc_parse_long(const char *s, long *v);
 
+/* ------------------------------------------------------------------ statistics */
+
+/**
+ * Two-sample Kolmogorov-Smirnov test: the statistic D = sup |F_a - F_b| and
+ * its asymptotic p-value (Kolmogorov distribution with the effective size
+ * n_a n_b / (n_a + n_b) and Stephens' small-sample correction).
+ */
+FC_API fc_status fc_ks_2samp(const double *a, int na, const double *b, int nb,
+                             double *d, double *p);
+
+/** Make BLAS/LAPACK single-threaded (bitwise-reproducible results). */
+FC_API void fc_blas_serial(void);
+
 /** Version string ("0.1.0"). */
 FC_API const char *fc_version(void);
 
