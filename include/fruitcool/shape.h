@@ -293,6 +293,26 @@ FC_API fc_status fc_shape_db_generate(const fc_shape_model *m,
                                       const fc_shape_db_opts *o,
                                       const char *dir, fc_shape_db_stats *st);
 
+/** A shape database read back: meshes and their table. */
+typedef struct fc_shape_db {
+	int n;
+	fc_mesh **mesh;         /* n meshes, centroid at the origin [m] */
+	fc_shape_metrics *mt;   /* from the meshes (recomputed on reading) */
+	double density;         /* of the database's model [kg m^-3] */
+	char cultivar[64];
+	char dir[4096];
+} fc_shape_db;
+
+/**
+ * Read a database written by fc_shape_db_generate (or by hand: shapes.csv
+ * with at least the columns id and stl, and the STL files it names; the
+ * density comes from model.shm when present, else `density`). Errors name
+ * the file and line. The caller frees with fc_shape_db_destroy.
+ */
+FC_API fc_status fc_shape_db_load(const char *dir, double density,
+                                  fc_shape_db **out);
+FC_API void fc_shape_db_destroy(fc_shape_db **db);
+
 /* ------------------------------------------------------------------ the synthetic cultivar */
 
 /**

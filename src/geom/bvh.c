@@ -1,8 +1,8 @@
 /*
  * Bounding-volume hierarchy over the triangles of a mesh.
  *
- * Build. Top-down, with a binned surface-area heuristic (16 bins on each
- * axis, Wald 2007) choosing the split; leaves hold at most 4 triangles.
+ * Build. Top-down, with a binned surface-area heuristic (16 bins along the
+ * widest axis of the centroids, Wald 2007) choosing the split; leaves hold at most 4 triangles.
  * Below depth 40 the split becomes a median split, which halves the count,
  * so the depth stays under 40 + 31 and the traversal stacks are fixed
  * arrays. Nodes live in one flat array; the children of node i are
@@ -83,11 +83,16 @@ static void box_empty(double lo[3], double hi[3])
 	}
 }
 
+/* Plain comparisons, not fmin/fmax: the build has no NaN (create refuses
+ * them) and these inline, where libm's calls do not. */
+static inline double mn(double a, double b) { return a < b ? a : b; }
+static inline double mx(double a, double b) { return a > b ? a : b; }
+
 static void box_grow(double lo[3], double hi[3], const double *b)
 {
 	for (int a = 0; a < 3; a++) {
-		lo[a] = fmin(lo[a], b[a]);
-		hi[a] = fmax(hi[a], b[3 + a]);
+		lo[a] = mn(lo[a], b[a]);
+		hi[a] = mx(hi[a], b[3 + a]);
 	}
 }
 
@@ -138,12 +143,18 @@ static int split_range(const build_ctx *c, int b, int e, int depth)
 	for (int i = b; i < e; i++)
 		for (int a = 0; a < 3; a++) {
 			double x = c->cent[3 * (size_t)c->idx[i] + (size_t)a];
-			cmin[a] = fmin(cmin[a], x);
-			cmax[a] = fmax(cmax[a], x);
+			cmin[a] = mn(cmin[a], x);
+			cmax[a] = mx(cmax[a], x);
 		}
+	int wide = 0;
+	for (int a = 1; a < 3; a++)
+		if (cmax[a] - cmin[a] > cmax[wide] - cmin[wide])
+			wide = a;
 	int best_axis = -1, best_split = 0;
 	double best_cost = HUGE_VAL;
-	for (int a = 0; a < 3 && depth < SAH_DEPTH; a++) {
+	/* Bin along the widest centroid axis only: a third of the work of
+	 * trying all three, and rays ran as fast on a 1e6-triangle sphere. */
+	for (int a = wide; a == wide && depth < SAH_DEPTH; a++) {
 		double ext = cmax[a] - cmin[a];
 		if (!(ext > 0))
 			continue;
@@ -210,12 +221,8 @@ static int split_range(const build_ctx *c, int b, int e, int depth)
 			return i;
 	}
 	/* Median on the widest centroid axis: always halves the range. */
-	int axis = 0;
-	for (int a = 1; a < 3; a++)
-		if (cmax[a] - cmin[a] > cmax[axis] - cmin[axis])
-			axis = a;
 	int mid = b + (e - b) / 2;
-	select_nth(c->cent, axis, c->idx, b, e, mid);
+	select_nth(c->cent, wide, c->idx, b, e, mid);
 	return mid;
 }
 
@@ -358,8 +365,8 @@ static double ray_box(const ray *r, const bvh_node *n, double tmin)
 		}
 		double ta = (n->lo[a] - r->o[a]) * r->inv[a];
 		double tb = (n->hi[a] - r->o[a]) * r->inv[a];
-		t0 = fmax(t0, fmin(ta, tb));
-		t1 = fmin(t1, fmax(ta, tb));
+		t0 = mx(t0, mn(ta, tb));
+		t1 = mn(t1, mx(ta, tb));
 	}
 	return t0 <= t1 ? t0 : HUGE_VAL;
 }
@@ -539,6 +546,24 @@ static fc_vec3 seg_closest(fc_vec3 p, fc_vec3 a, fc_vec3 b)
 	return fc_v3_axpy(a, t, ab);
 }
 
+/* The closest point on the three edges. */
+static fc_vec3 edges_closest(fc_vec3 p, fc_vec3 a, fc_vec3 b, fc_vec3 c)
+{
+	fc_vec3 q[3] = {seg_closest(p, a, b), seg_closest(p, b, c),
+	                seg_closest(p, c, a)};
+	int k = 0;
+	for (int i = 1; i < 3; i++)
+		if (fc_v3_norm2(fc_v3_sub(p, q[i])) < fc_v3_norm2(fc_v3_sub(p, q[k])))
+			k = i;
+	return q[k];
+}
+
+/* num / den clamped to [0, 1]; 0 when round-off leaves den at 0. */
+static double frac(double num, double den)
+{
+	return den > 0 ? fmin(fmax(num / den, 0), 1) : 0;
+}
+
 fc_vec3 fc_tri_closest_point(fc_vec3 p, fc_vec3 a, fc_vec3 b, fc_vec3 c)
 {
 	fc_vec3 ab = fc_v3_sub(b, a), ac = fc_v3_sub(c, a);
@@ -547,16 +572,8 @@ fc_vec3 fc_tri_closest_point(fc_vec3 p, fc_vec3 a, fc_vec3 b, fc_vec3 c)
 	 * sine of 1e-10 between the edges the two answers differ by less
 	 * than 1e-10 of the triangle's size. */
 	double n2 = fc_v3_norm2(fc_v3_cross(ab, ac));
-	if (!(n2 > 1e-20 * fc_v3_norm2(ab) * fc_v3_norm2(ac))) {
-		fc_vec3 q[3] = {seg_closest(p, a, b), seg_closest(p, b, c),
-		                seg_closest(p, c, a)};
-		int k = 0;
-		for (int i = 1; i < 3; i++)
-			if (fc_v3_norm2(fc_v3_sub(p, q[i])) <
-			    fc_v3_norm2(fc_v3_sub(p, q[k])))
-				k = i;
-		return q[k];
-	}
+	if (!(n2 > 1e-20 * fc_v3_norm2(ab) * fc_v3_norm2(ac)))
+		return edges_closest(p, a, b, c);
 	fc_vec3 ap = fc_v3_sub(p, a);
 	double d1 = fc_v3_dot(ab, ap), d2 = fc_v3_dot(ac, ap);
 	if (d1 <= 0 && d2 <= 0)
@@ -567,21 +584,23 @@ fc_vec3 fc_tri_closest_point(fc_vec3 p, fc_vec3 a, fc_vec3 b, fc_vec3 c)
 		return b;
 	double vc = d1 * d4 - d3 * d2;
 	if (vc <= 0 && d1 >= 0 && d3 <= 0)
-		return fc_v3_axpy(a, d1 / (d1 - d3), ab); /* edge ab */
+		return fc_v3_axpy(a, frac(d1, d1 - d3), ab); /* edge ab */
 	fc_vec3 cp = fc_v3_sub(p, c);
 	double d5 = fc_v3_dot(ab, cp), d6 = fc_v3_dot(ac, cp);
 	if (d6 >= 0 && d5 <= d6)
 		return c;
 	double vb = d5 * d2 - d1 * d6;
 	if (vb <= 0 && d2 >= 0 && d6 <= 0)
-		return fc_v3_axpy(a, d2 / (d2 - d6), ac); /* edge ac */
+		return fc_v3_axpy(a, frac(d2, d2 - d6), ac); /* edge ac */
 	double va = d3 * d6 - d5 * d4;
 	if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) /* edge bc */
-		return fc_v3_axpy(b, (d4 - d3) / ((d4 - d3) + (d5 - d6)),
+		return fc_v3_axpy(b, frac(d4 - d3, (d4 - d3) + (d5 - d6)),
 		                  fc_v3_sub(c, b));
 	/* Inside the face: barycentric coordinates from the region values,
 	 * va + vb + vc = |ab x ac|^2 > 0 here. */
 	double den = va + vb + vc;
+	if (!(den > 0))
+		return edges_closest(p, a, b, c);
 	double v = vb / den, w = vc / den;
 	return fc_v3_add(a, fc_v3_add(fc_v3_scale(ab, v), fc_v3_scale(ac, w)));
 }
@@ -591,7 +610,7 @@ static double box_dist2(const bvh_node *n, fc_vec3 p)
 {
 	double s = 0, q[3] = {p.x, p.y, p.z};
 	for (int a = 0; a < 3; a++) {
-		double d = fmax(fmax(n->lo[a] - q[a], q[a] - n->hi[a]), 0);
+		double d = mx(mx(n->lo[a] - q[a], q[a] - n->hi[a]), 0);
 		s += d * d;
 	}
 	return s;

@@ -52,6 +52,9 @@ fc_status fc_stl_write(const fc_mesh *m, const char *path, const char *header)
 {
 	FC_CHECK(path, FC_ERR_ARG, "fc_stl_write: path is NULL");
 	FC_TRY(fc_mesh_validate(m, path));
+	/* The header goes out as given (cut at 80 bytes). One that begins
+	 * with "solid" reads back here, but fools some other readers into
+	 * taking the file for ASCII. */
 	unsigned char head[84] = {0};
 	if (!header)
 		header = "fruitcool binary STL";

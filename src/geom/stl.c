@@ -266,13 +266,6 @@ static int lex_next(lexer *lx)
 	return 1;
 }
 
-/* Skip the rest of the current line (a solid's name). */
-static void lex_skip_line(lexer *lx)
-{
-	while (lx->p < lx->end && *lx->p != '\n')
-		lx->p++;
-}
-
 static int tok_is(const lexer *lx, const char *kw)
 {
 	size_t n = strlen(kw);
@@ -283,6 +276,24 @@ static int tok_is(const lexer *lx, const char *kw)
 		if (tolower((unsigned char)lx->tok[i]) != kw[i])
 			return 0;
 	return 1;
+}
+
+/*
+ * Skip a solid's name: the rest of the line, but stop before `stop` on the
+ * same line, so that a whole file written on one line still parses.
+ */
+static void lex_skip_name(lexer *lx, const char *stop)
+{
+	long line = lx->tline;
+	for (;;) {
+		lexer save = *lx;
+		if (!lex_next(lx))
+			return;
+		if (lx->tline != line || tok_is(lx, stop)) {
+			*lx = save; /* not part of the name: read it again */
+			return;
+		}
+	}
 }
 
 /* A printable copy of the current token for messages. */
@@ -362,20 +373,21 @@ static fc_status parse_facet(lexer *lx, fc_vec3 p[3])
 /*
  * solid NAME { facet normal n n n outer loop (vertex x y z){3} endloop
  * endfacet } endsolid NAME, possibly several solids in one file; tokens may
- * be spread over lines freely.
+ * be spread over lines freely. A NAME is the rest of its line, up to a
+ * 'facet' (or 'solid' after endsolid) on the same line.
  */
 static fc_status parse_ascii(lexer *lx, builder *b, int max_tri)
 {
 	char show[48];
 	FC_TRY(expect(lx, "solid"));
-	lex_skip_line(lx);
+	lex_skip_name(lx, "facet");
 	for (;;) {
 		FC_CHECK(lex_next(lx), FC_ERR_PARSE,
 		         "%s: line %ld: unexpected end of file (truncated?): "
 		         "expected 'facet' or 'endsolid'",
 		         lx->name, lx->line);
 		if (tok_is(lx, "endsolid")) {
-			lex_skip_line(lx);
+			lex_skip_name(lx, "solid");
 			if (!lex_next(lx))
 				break;
 			FC_CHECK(tok_is(lx, "solid"), FC_ERR_PARSE,
@@ -383,7 +395,7 @@ static fc_status parse_ascii(lexer *lx, builder *b, int max_tri)
 			         "the file after 'endsolid', found '%s'",
 			         lx->name, lx->tline,
 			         tok_show(lx, show, sizeof show));
-			lex_skip_line(lx);
+			lex_skip_name(lx, "facet");
 			continue;
 		}
 		FC_CHECK(tok_is(lx, "facet"), FC_ERR_PARSE,

@@ -39,13 +39,20 @@ fc_status fc_mesh_weld(fc_mesh *m, double tol)
 	FC_CHECK(isfinite(tol) && tol >= 0, FC_ERR_ARG,
 	         "fc_mesh_weld: tolerance %g is not a finite value >= 0", tol);
 	size_t nv = (size_t)m->nv, nt = (size_t)m->nt;
+	/* Cell indices of infinite coordinates would be undefined. */
+	for (size_t v = 0; v < nv; v++)
+		FC_CHECK(isfinite(m->v[v].x) && isfinite(m->v[v].y) &&
+		                 isfinite(m->v[v].z),
+		         FC_ERR_ARG, "fc_mesh_weld: vertex %zu is not finite", v);
 	fc_vec3 lo, hi;
 	fc_mesh_bounds(m, &lo, &hi);
 	double ext = fmax(hi.x - lo.x, fmax(hi.y - lo.y, hi.z - lo.z));
 	/* Cells may be larger than tol (the 27-cell search still finds every
-	 * partner) but not so small that indices overflow: at most 1e9 a
-	 * side. tol = 0 then merges exactly coincident vertices. */
-	double h = fmax(tol, 1e-9 * ext);
+	 * partner) but not so small that indices overflow: at most 1e15 a
+	 * side, which is still the coordinates' own resolution, so a cell
+	 * never holds more than a few distinct points. tol = 0 then merges
+	 * exactly coincident vertices. */
+	double h = fmax(tol, 1e-15 * ext);
 	if (!(h > 0))
 		h = 1;
 	double tol2 = tol * tol;

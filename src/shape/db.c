@@ -162,3 +162,137 @@ done:
 	fc_free(tmp);
 	return st;
 }
+
+/* ---------------------------------------------------------------- reading */
+
+void fc_shape_db_destroy(fc_shape_db **db)
+{
+	if (!db || !*db)
+		return;
+	for (int i = 0; i < (*db)->n; i++)
+		fc_mesh_destroy(&(*db)->mesh[i]);
+	fc_free((*db)->mesh);
+	fc_free((*db)->mt);
+	fc_free(*db);
+	*db = NULL;
+}
+
+/* Split a CSV line in place; returns the number of fields. */
+static int csv_split(char *s, char **f, int max)
+{
+	int n = 0;
+	while (n < max) {
+		f[n++] = s;
+		char *c = strchr(s, ',');
+		if (!c)
+			break;
+		*c = '\0';
+		s = c + 1;
+	}
+	for (int i = 0; i < n; i++) {
+		char *e = f[i] + strlen(f[i]);
+		while (e > f[i] && (e[-1] == '\r' || e[-1] == ' ' || e[-1] == '\n'))
+			*--e = '\0';
+		while (*f[i] == ' ')
+			f[i]++;
+	}
+	return n;
+}
+
+fc_status fc_shape_db_load(const char *dir, double density, fc_shape_db **out)
+{
+	*out = NULL;
+	char path[4096];
+	FC_TRY(fc_path_join(path, sizeof path, dir, "shapes.csv"));
+	char *text;
+	fc_status st = fc_file_read_all(path, &text, NULL);
+	if (st != FC_OK) {
+		fc_error_clear();
+		return FC_FAIL(FC_ERR_IO,
+		               "%s: not a shape database (no readable shapes.csv; "
+		               "make one with `fruitcool shape generate`)",
+		               dir);
+	}
+	fc_shape_db *db = fc_calloc(1, sizeof *db);
+	if (!db) {
+		fc_free(text);
+		return FC_FAIL(FC_ERR_NOMEM, "out of memory");
+	}
+	snprintf(db->dir, sizeof db->dir, "%s", dir);
+	db->density = density;
+	snprintf(db->cultivar, sizeof db->cultivar, "unknown");
+	char mpath[4096];
+	if (fc_path_join(mpath, sizeof mpath, dir, "model.shm") == FC_OK &&
+	    fc_path_exists(mpath)) {
+		fc_shape_model *m;
+		FC_TRY_GOTO(st, fc_shape_model_read(mpath, &m), fail);
+		db->density = m->density;
+		snprintf(db->cultivar, sizeof db->cultivar, "%s", m->cultivar);
+		fc_shape_model_destroy(&m);
+	}
+	FC_CHECK_GOTO(st, db->density > 0, FC_ERR_ARG, fail,
+	              "%s: no model.shm and no density given", dir);
+	int cap = 0, line = 0, col_stl = -1;
+	char *s = text;
+	while (s && *s) {
+		char *e = strchr(s, '\n');
+		if (e)
+			*e = '\0';
+		line++;
+		char *f[32];
+		int nf = csv_split(s, f, 32);
+		s = e ? e + 1 : NULL;
+		if (line == 1) {
+			for (int i = 0; i < nf; i++)
+				if (!strcmp(f[i], "stl"))
+					col_stl = i;
+			FC_CHECK_GOTO(st, col_stl >= 0 && !strcmp(f[0], "id"),
+			              FC_ERR_PARSE, fail,
+			              "%s:1: header must start with 'id' and have "
+			              "an 'stl' column",
+			              path);
+			continue;
+		}
+		if (nf == 1 && !f[0][0])
+			continue; /* blank line */
+		FC_CHECK_GOTO(st, nf > col_stl, FC_ERR_PARSE, fail,
+		              "%s:%d: %d fields, expected at least %d", path,
+		              line, nf, col_stl + 1);
+		FC_CHECK_GOTO(st, db->n < 1000000, FC_ERR_PARSE, fail,
+		              "%s:%d: too many shapes", path, line);
+		if (db->n == cap) {
+			cap = cap ? 2 * cap : 128;
+			fc_mesh **nm = fc_realloc(db->mesh, (size_t)cap, sizeof *nm);
+			FC_CHECK_GOTO(st, nm, FC_ERR_NOMEM, fail, "out of memory");
+			db->mesh = nm;
+			fc_shape_metrics *nt = fc_realloc(db->mt, (size_t)cap,
+			                                  sizeof *nt);
+			FC_CHECK_GOTO(st, nt, FC_ERR_NOMEM, fail, "out of memory");
+			db->mt = nt;
+		}
+		char spath[4096];
+		FC_TRY_GOTO(st, fc_path_join(spath, sizeof spath, dir, f[col_stl]),
+		            fail);
+		fc_mesh *m = NULL;
+		st = fc_stl_read(spath, 0, &m);
+		if (st == FC_OK)
+			st = fc_mesh_require_closed(m, spath);
+		if (st == FC_OK)
+			st = fc_shape_metrics_of_mesh(m, db->density, &db->mt[db->n]);
+		if (st != FC_OK) {
+			fc_mesh_destroy(&m);
+			fc_error_prefix("%s:%d: ", path, line);
+			goto fail;
+		}
+		db->mesh[db->n++] = m;
+	}
+	FC_CHECK_GOTO(st, db->n > 0, FC_ERR_PARSE, fail, "%s: no shapes listed",
+	              path);
+	fc_free(text);
+	*out = db;
+	return FC_OK;
+fail:
+	fc_free(text);
+	fc_shape_db_destroy(&db);
+	return st;
+}

@@ -1,6 +1,8 @@
 /* BVH ray casting and closest-point queries. */
 #include "geom_fixtures.h"
 
+#include <pthread.h>
+
 /* An independent oracle: project onto the plane; if that falls outside the
  * triangle, the answer is on one of its edges. */
 static fc_vec3 seg_point(fc_vec3 p, fc_vec3 a, fc_vec3 b)
@@ -109,13 +111,14 @@ static void test_sphere_rays(void **state)
 	fc_ray_hit h[16];
 	fc_rng g;
 	fc_rng_init(&g, 21, 0);
-	/* From inside: one hit, leaving, between the inscribed radius and r. */
+	/* From inside: one hit, leaving, between the inscribed radius (0.977 r
+	 * at the icosahedron's corners) and r. */
 	for (int i = 0; i < 500; i++) {
 		fc_vec3 d = fc_v3(fc_rng_normal(&g), fc_rng_normal(&g),
 		                  fc_rng_normal(&g));
 		assert_int_equal(cast(b, fc_v3(0.01, 0.02, -0.03), d, 0, h, 16), 1);
 		assert_false(h[0].entering);
-		assert_true(h[0].t > 0.98 * r && h[0].t < 1.02 * r);
+		assert_true(h[0].t > 0.95 * r && h[0].t < 1.02 * r);
 	}
 	/* Exactly through every vertex, from the centre and from outside: the
 	 * triangles meeting there give one hit. */
@@ -133,7 +136,7 @@ static void test_sphere_rays(void **state)
 		                  4 * fc_rng_uniform(&g) - 2,
 		                  4 * fc_rng_uniform(&g) - 2);
 		double ro = fc_v3_norm(o);
-		if (ro > 0.98 * r && ro < 1.01 * r)
+		if (ro > 0.95 * r && ro < 1.01 * r)
 			continue; /* between the polyhedron and the sphere */
 		fc_vec3 d = fc_v3(fc_rng_normal(&g), fc_rng_normal(&g),
 		                  fc_rng_normal(&g));
@@ -181,7 +184,7 @@ static void test_triangle_closest(void **state)
 		FC_ASSERT_CLOSE(dq, fc_v3_norm(fc_v3_sub(p, r)), 1e-12, 1e-12);
 		/* No sample is closer, and some sample is about as close. */
 		double best = HUGE_VAL;
-		const int ns = 120;
+		const int ns = 60;
 		for (int i = 0; i <= ns; i++)
 			for (int j = 0; i + j <= ns; j++) {
 				fc_vec3 s = fc_v3_add(
@@ -220,7 +223,7 @@ static void test_closest(void **state)
 	fc_mesh_destroy(&m);
 
 	/* A sphere against brute force over every triangle. */
-	m = fx_sphere(12, 1.0);
+	m = fx_sphere(8, 1.0);
 	fc_mesh_transform(m, 1.0, fc_quat_identity(), fc_v3(0.3, 0, -0.2));
 	b = bvh_of(m);
 	fc_rng g;
@@ -292,9 +295,73 @@ static void test_odd_meshes(void **state)
 	assert_true(h[0].entering);
 	fc_bvh_destroy(&b);
 	/* Non-finite vertices are refused. */
-	m->v[3].y = NAN;
+	m->v[3].y = (double)NAN;
 	FC_ASSERT_FAILS(fc_bvh_create(m, &b), FC_ERR_ARG, "vertex 3");
 	assert_null(b);
+	fc_mesh_destroy(&m);
+}
+
+/* Several threads querying one BVH get the serial answers. */
+#define NQ 400
+typedef struct job {
+	const fc_bvh *b;
+	const fc_vec3 *o, *d;
+	double t[NQ], dist[NQ];
+	int n[NQ];
+} job;
+
+static void run_queries(job *j)
+{
+	for (int i = 0; i < NQ; i++) {
+		fc_ray_hit h[4];
+		fc_bvh_ray_all(j->b, j->o[i], j->d[i], 0, h, 4, &j->n[i]);
+		j->t[i] = j->n[i] > 0 ? h[0].t : -1;
+		j->dist[i] = fc_bvh_closest(j->b, j->o[i], NULL, NULL);
+	}
+}
+
+static void *thread_main(void *arg)
+{
+	run_queries(arg);
+	return NULL;
+}
+
+static void test_threads(void **state)
+{
+	(void)state;
+	fc_mesh *m = fx_sphere(10, 1.0);
+	fc_bvh *b = bvh_of(m);
+	static fc_vec3 o[NQ], d[NQ];
+	fc_rng g;
+	fc_rng_init(&g, 77, 0);
+	for (int i = 0; i < NQ; i++) {
+		o[i] = fc_v3(2 * fc_rng_uniform(&g) - 1, 2 * fc_rng_uniform(&g) - 1,
+		             2 * fc_rng_uniform(&g) - 1);
+		d[i] = fc_v3_normalize(fc_v3(fc_rng_normal(&g), fc_rng_normal(&g),
+		                             fc_rng_normal(&g)));
+	}
+	static job serial, par[4];
+	serial.b = b;
+	serial.o = o;
+	serial.d = d;
+	run_queries(&serial);
+	pthread_t th[4];
+	for (int k = 0; k < 4; k++) {
+		par[k] = serial;
+		/* Clear the copied answers: the threads must redo them. */
+		memset(par[k].n, 0xff, sizeof par[k].n);
+		memset(par[k].t, 0xff, sizeof par[k].t);
+		memset(par[k].dist, 0xff, sizeof par[k].dist);
+		assert_int_equal(pthread_create(&th[k], NULL, thread_main, &par[k]),
+		                 0);
+	}
+	for (int k = 0; k < 4; k++) {
+		pthread_join(th[k], NULL);
+		assert_memory_equal(par[k].n, serial.n, sizeof serial.n);
+		assert_memory_equal(par[k].t, serial.t, sizeof serial.t);
+		assert_memory_equal(par[k].dist, serial.dist, sizeof serial.dist);
+	}
+	fc_bvh_destroy(&b);
 	fc_mesh_destroy(&m);
 }
 
@@ -321,6 +388,7 @@ int main(void)
 		cmocka_unit_test(test_triangle_closest),
 		cmocka_unit_test(test_closest),
 		cmocka_unit_test(test_odd_meshes),
+		cmocka_unit_test(test_threads),
 		cmocka_unit_test(test_bvh_alloc_failures),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -16,7 +16,7 @@ static void test_build(void **state)
 	FC_ASSERT_OK(fc_mesh_add_triangle(m, i0, i1, i2));
 	FC_ASSERT_FAILS(fc_mesh_add_triangle(m, 0, 1, 3), FC_ERR_ARG,
 	                "out of range");
-	FC_ASSERT_FAILS(fc_mesh_add_vertex(m, fc_v3(NAN, 0, 0), NULL),
+	FC_ASSERT_FAILS(fc_mesh_add_vertex(m, fc_v3((double)NAN, 0, 0), NULL),
 	                FC_ERR_ARG, "non-finite");
 	fc_mesh_destroy(&m);
 	FC_ASSERT_FAILS(fc_mesh_create(-1, 0, &m), FC_ERR_ARG, "capacity");
@@ -250,7 +250,9 @@ static void test_weld(void **state)
 	t = check(m);
 	assert_true(t.closed && t.manifold && t.outward);
 	FC_ASSERT_FAILS(fc_mesh_weld(m, -1), FC_ERR_ARG, "tolerance");
-	FC_ASSERT_FAILS(fc_mesh_weld(m, NAN), FC_ERR_ARG, "tolerance");
+	FC_ASSERT_FAILS(fc_mesh_weld(m, (double)NAN), FC_ERR_ARG, "tolerance");
+	m->v[2].z = (double)INFINITY; /* as a transform by a huge scale can leave */
+	FC_ASSERT_FAILS(fc_mesh_weld(m, 1e-6), FC_ERR_ARG, "vertex 2");
 	fc_mesh_destroy(&m);
 
 	/* A sliver whose two close corners merge is dropped, and so is the

@@ -134,6 +134,13 @@ static void test_ascii_round_trip(void **state)
 	assert_int_equal(m->nt, 2);
 	assert_int_equal(m->nv, 5);
 	fc_mesh_destroy(&m);
+	/* A whole file on one line: the name stops at 'facet'. */
+	m = read_ok("solid one line facet normal 0 0 1 outer loop vertex 0 0 0 "
+	            "vertex 1 0 0 vertex 0 1 0 endloop endfacet endsolid one "
+	            "line solid two facet normal 0 0 1 outer loop vertex 0 0 1 "
+	            "vertex 1 0 1 vertex 0 1 1 endloop endfacet endsolid");
+	assert_int_equal(m->nt, 2);
+	fc_mesh_destroy(&m);
 }
 
 static void test_other_writers(void **state)
@@ -200,7 +207,7 @@ static void test_write_failures(void **state)
 	char tmp[1100];
 	snprintf(tmp, sizeof tmp, "%s.tmp.%ld", p, (long)getpid());
 	assert_false(fc_path_exists(tmp));
-	m->v[3].x = NAN;
+	m->v[3].x = (double)NAN;
 	FC_ASSERT_FAILS(fc_stl_write_ascii(m, p, "x"), FC_ERR_ARG, "non-finite");
 	FC_ASSERT_FAILS(fc_obj_write(m, p), FC_ERR_ARG, "vertex 3");
 	assert_false(fc_path_exists(tmp));

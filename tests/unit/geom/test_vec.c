@@ -246,7 +246,7 @@ static void test_sym_eigen(void **state)
 	fc_mat3 tri = {{{2, 1, 0}, {1, 3, 1}, {0, 1, 2}}};
 	check_eigen(&tri, (const double[3]){1, 2, 4}, 1e-14);
 	/* NaN input must come back (as NaN), not loop forever. */
-	fc_mat3 bad = {{{NAN, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+	fc_mat3 bad = {{{(double)NAN, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
 	double l[3];
 	fc_mat3 v;
 	fc_m3_sym_eigen(&bad, l, &v);

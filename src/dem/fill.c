@@ -1,0 +1,168 @@
+/* Filling a package by gravity, settling, lowering the lid. */
+#include "dem/dem_impl.h"
+
+#include <math.h>
+#include <string.h>
+
+/* One settling check: kinetic energy per fruit and fastest surface point. */
+static int calm(const fc_dem *d)
+{
+	double vmax;
+	double ke = fc_dem_kinetic(d, &vmax);
+	return ke / (d->n ? d->n : 1) < d->o.settle_ke &&
+	       vmax < d->o.settle_speed;
+}
+
+static fc_status run_until_settled(fc_dem *d, double t_begin, const char *label,
+                                   int *settled)
+{
+	*settled = 0;
+	int ok = 0;
+	double t_next = d->t + d->o.check_interval;
+	double t_end = t_begin + d->o.t_max;
+	int chunk = (int)ceil(d->o.check_interval / d->dt);
+	fc_progress pr;
+	fc_progress_begin(&pr, label, d->o.t_max, "s simulated");
+	while (d->t < t_end) {
+		FC_TRY(fc_dem_step(d, chunk));
+		if (fc_interrupt_requested()) {
+			fc_progress_end(&pr, "interrupted");
+			return FC_FAIL(FC_ERR_INTERRUPTED,
+			               "packing interrupted at t = %.2f s", d->t);
+		}
+		double vmax, ke = fc_dem_kinetic(d, &vmax);
+		char extra[128];
+		snprintf(extra, sizeof extra, "KE/fruit %.2e J, v_max %.3g m/s, %d contacts",
+		         ke / (d->n ? d->n : 1), vmax, d->nout);
+		fc_progress_update(&pr, d->t - t_begin, extra);
+		if (d->t + 1e-12 < t_next)
+			continue;
+		t_next += d->o.check_interval;
+		if (d->t - t_begin < d->o.t_min)
+			continue;
+		ok = calm(d) ? ok + 1 : 0;
+		if (ok >= d->o.settle_checks) {
+			*settled = 1;
+			break;
+		}
+	}
+	pr.done = d->t - t_begin;
+	fc_progress_end(&pr, *settled ? "settled" : "NOT settled");
+	return FC_OK;
+}
+
+fc_status fc_dem_settle(fc_dem *d, int *settled)
+{
+	if (d->dt <= 0)
+		FC_TRY(fc_dem_choose_dt(d, 1.0));
+	FC_TRY(run_until_settled(d, d->t, "settling", settled));
+	return FC_OK;
+}
+
+/* Lattice sites above the box: x, y inside the inner footprint, z from the
+ * top of the walls upwards. */
+static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top)
+{
+	fc_vec3 lo, hi;
+	fc_package_inner(d->pkg, &lo, &hi);
+	double rmax = 0, vol = 0;
+	for (int k = 0; k < d->nshape; k++) {
+		rmax = fmax(rmax, d->shape[k].r_max);
+		vol += d->shape[k].volume / d->nshape;
+	}
+	double vin = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
+	/* random packings of fruit stay below ~0.64 solid fraction */
+	FC_CHECK(o->count * vol <= 0.64 * vin, FC_ERR_ARG,
+	         "%d fruit (%.2f L of fruit) cannot fit in %.2f L: at most %d "
+	         "would fit",
+	         o->count, 1e3 * o->count * vol, 1e3 * vin,
+	         (int)(0.64 * vin / vol));
+	double s = 2 * rmax + d->o.gap;
+	int nx = (int)((hi.x - lo.x) / s), ny = (int)((hi.y - lo.y) / s);
+	FC_CHECK(nx >= 1 && ny >= 1, FC_ERR_ARG,
+	         "the fruit (up to %.0f mm across) do not fit the package's "
+	         "inner footprint %.0f x %.0f mm",
+	         2e3 * rmax, 1e3 * (hi.x - lo.x), 1e3 * (hi.y - lo.y));
+	double ox = lo.x + 0.5 * ((hi.x - lo.x) - nx * s) + 0.5 * s;
+	double oy = lo.y + 0.5 * ((hi.y - lo.y) - ny * s) + 0.5 * s;
+	double z0 = hi.z + rmax + d->o.gap;
+	fc_rng g;
+	fc_rng_init(&g, o->seed, 0x5eed0000ULL);
+	double jit = 0.5 * d->o.gap;
+	for (int i = 0; i < o->count; i++) {
+		int layer = i / (nx * ny), k = i % (nx * ny);
+		double x = ox + (k % nx) * s + jit * (2 * fc_rng_uniform(&g) - 1);
+		double y = oy + (k / nx) * s + jit * (2 * fc_rng_uniform(&g) - 1);
+		double z = z0 + layer * s;
+		int shape = (int)fc_rng_below(&g, (uint64_t)d->nshape);
+		fc_quat q = fc_quat_random(fc_rng_uniform(&g), fc_rng_uniform(&g),
+		                           fc_rng_uniform(&g));
+		FC_TRY(fc_dem_add_body(d, shape, fc_v3(x, y, z), q,
+		                       fc_v3(0, 0, 0), NULL));
+		*z_top = z + rmax;
+	}
+	return FC_OK;
+}
+
+static fc_status lower_lid(fc_dem *d, double z_final, int *settled)
+{
+	double top = -INFINITY;
+	for (int i = 0; i < d->n; i++)
+		top = fmax(top, d->x[i].z + d->shape[d->sh[i]].r_max);
+	double z = fmax(top, z_final);
+	fc_dem_set_lid(d, z);
+	fc_progress pr;
+	fc_progress_begin(&pr, "lid", z - z_final, "m");
+	while (z > z_final) {
+		z = fmax(z_final, z - d->o.lid_speed * d->dt * 50);
+		fc_dem_set_lid(d, z);
+		FC_TRY(fc_dem_step(d, 50));
+		fc_progress_update(&pr, pr.total - (z - z_final), NULL);
+		if (fc_interrupt_requested())
+			return FC_FAIL(FC_ERR_INTERRUPTED, "interrupted lowering the lid");
+	}
+	fc_progress_end(&pr, NULL);
+	FC_TRY(run_until_settled(d, d->t, "re-settling", settled));
+	return FC_OK;
+}
+
+fc_status fc_dem_fill(fc_dem *d, const fc_fill_opts *o, fc_fill_stats *st)
+{
+	FC_CHECK(o->count >= 1, FC_ERR_ARG, "count must be at least 1");
+	FC_CHECK(d->nshape >= 1, FC_ERR_ARG, "no shapes to fill with");
+	memset(st, 0, sizeof *st);
+	double t0 = fc_time_now(), ztop = 0;
+	FC_TRY(place(d, o, &ztop));
+	fc_vec3 lo, hi;
+	fc_package_inner(d->pkg, &lo, &hi);
+	double vimp = sqrt(2 * d->g * fmax(ztop - lo.z, 0.01));
+	FC_TRY(fc_dem_choose_dt(d, vimp));
+	fc_log(FC_LOG_INFO,
+	       "packing %d fruit: time step %.3g s (Rayleigh %.3g s, Hertz %.3g s "
+	       "at %.2f m/s)",
+	       o->count, d->dt, d->dt_r, d->dt_h, vimp);
+	/* the drop itself takes sqrt(2h/g); settling is judged after it */
+	double t_fall = sqrt(2 * (ztop - lo.z) / d->g);
+	double tmin = d->o.t_min;
+	d->o.t_min = fmax(tmin, t_fall);
+	int settled = 0;
+	fc_status s = run_until_settled(d, d->t, "packing", &settled);
+	d->o.t_min = tmin;
+	FC_TRY(s);
+	if (settled && o->lid) {
+		double zl = d->pkg->hi.z - d->pkg->board;
+		FC_TRY(lower_lid(d, zl, &settled));
+	}
+	st->settled = settled;
+	st->t_settle = d->t;
+	st->steps = d->steps;
+	st->wall_s = fc_time_now() - t0;
+	st->dt = d->dt;
+	st->dt_rayleigh = d->dt_r;
+	st->dt_hertz = d->dt_h;
+	if (!settled)
+		FC_WARN("the packing did not settle within %.1f s of simulated "
+		        "time (packing.t_max)",
+		        d->o.t_max);
+	return FC_OK;
+}
