@@ -24,6 +24,12 @@ Spheres use the exact geometry.
 \f$\beta = \ln e/\sqrt{\ln^2 e + \pi^2}\f$; tangential spring
 \f$k_t = 8G^*\sqrt{R^*\delta}\f$ with history, the same damping form and the
 Coulomb cap \f$\mu F_n\f$. \f$R^*\f$ from the volume-equivalent radii.
+Rolling resistance (the elastic-plastic spring-dashpot model C of
+@cite{ai2011}, LIGGGHTS' `epsd`): a torque spring on the relative rolling
+rotation, \f$k_r = 2.25\,\mu_r^2 R^{*2} k_n\f$, capped at
+\f$\mu_r R^* F_n\f$, with viscous damping of ratio \f$\eta_r\f$ below the
+cap. A rigid convex body rocking on a rigid plane loses no energy
+otherwise, and real fruit do.
 
 **Integration.** Velocity Verlet for translation; for rotation the world
 angular momentum is kicked by the torque and the free rotation is split
@@ -56,6 +62,8 @@ typedef struct fc_dem_material {
 	double E_wall, nu_wall; /* package board */
 	double restitution; /* normal coefficient of restitution (0, 1] */
 	double mu_ff, mu_fw; /* friction fruit-fruit, fruit-wall */
+	double mu_roll;     /* rolling friction coefficient */
+	double eta_roll;    /* viscous damping ratio of rolling resistance */
 } fc_dem_material;
 
 /** Options of a DEM run (defaults from the [packing] parameters). */
@@ -66,6 +74,7 @@ typedef struct fc_dem_opts {
 	double t_max;         /* cap on simulated time [s] */
 	int nodes;            /* surface nodes per fruit */
 	int lut_size;         /* cube-map cells per face edge */
+	int sh_degree;        /* SH degree of the contact surface */
 	double settle_ke;     /* kinetic energy per fruit [J] */
 	double settle_speed;  /* fastest surface speed [m s^-1] */
 	int settle_checks;    /* consecutive checks */
@@ -92,7 +101,10 @@ FC_API void fc_dem_destroy(fc_dem **d);
 /**
  * Add a body template from a closed star-shaped mesh about its centroid
  * (a database shape). Returns its index. Mass properties are exact for the
- * mesh; the body frame is its principal frame.
+ * mesh; the body frame is its principal frame. The contact surface is the
+ * degree-`sh_degree` spherical-harmonic fit of the mesh's radial signature,
+ * tabulated: smooth, so that the facets of the mesh do not create spurious
+ * contact points.
  */
 FC_API fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m,
                                   const char *name, int *index);

@@ -67,6 +67,25 @@ FC_API void fc_sphere_fibonacci(int n, fc_vec3 *dirs);
 FC_API fc_status fc_sh_fit(int degree, const fc_vec3 *dirs, int n,
                            const double *r, int nrhs, double *coef);
 
+/**
+ * A least-squares projector onto degree-L SH for a fixed set of n Fibonacci
+ * directions: the pseudo-inverse is formed once, so that fitting many
+ * signatures sampled at the same directions costs one matrix-vector
+ * product each.
+ */
+typedef struct fc_sh_projector {
+	int degree, n;
+	fc_vec3 *dirs; /* n Fibonacci directions */
+	double *pinv;  /* (L+1)^2 x n, row-major */
+} fc_sh_projector;
+
+FC_API fc_status fc_sh_projector_create(int degree, int n,
+                                        fc_sh_projector **out);
+FC_API void fc_sh_projector_destroy(fc_sh_projector **p);
+/** coef = pinv r, r sampled at p->dirs. */
+FC_API void fc_sh_projector_apply(const fc_sh_projector *p, const double *r,
+                                  double *coef);
+
 /* ------------------------------------------------------------------ shapes */
 
 /** One shape: SH coefficients of its radial function [m]. Owns coef. */

@@ -71,40 +71,50 @@ int fc_dem_inside_body(const fc_dem *d, int i, fc_vec3 x)
 
 /* ---------------------------------------------------------------- refinement */
 
-/* The deepest point of body S's surface inside body O, refined from
- * direction u (S's frame) along the common normal. */
+/* Depth of body S's surface point in direction u (S's frame) inside body O:
+ * -phi_O, with that point, O's outward normal there and S's normal. */
+static double pair_depth(const fc_dem *d, int S, int O, fc_vec3 u, fc_vec3 *x,
+                         fc_vec3 *nO, fc_vec3 *ns)
+{
+	const dem_shape *ss = &d->shape[d->sh[S]];
+	fc_vec3 p = shape_surface(ss, u, ns);
+	*x = fc_v3_add(d->x[S], fc_quat_rotate(d->q[S], p));
+	return -fc_dem_phi(d, O, *x, nO);
+}
+
+/* Ascend to a local deepest point of S's surface inside O from direction
+ * u, along the common normal (docs/contact-method.md 2.2 step 6), to
+ * convergence: a step is kept only if it goes deeper, else halved. */
 static void refine_pair(const fc_dem *d, int S, int O, fc_vec3 u,
                         dem_zone *z)
 {
 	const dem_shape *ss = &d->shape[d->sh[S]], *so = &d->shape[d->sh[O]];
-	fc_vec3 ns, nO;
-	fc_vec3 x = fc_v3_add(d->x[S],
-	                      fc_quat_rotate(d->q[S], shape_surface(ss, u, &ns)));
-	double phi = fc_dem_phi(d, O, x, &nO);
+	fc_vec3 x, nO, ns;
+	double dep = pair_depth(d, S, O, u, &x, &nO, &ns);
 	double w = so->r_eq / (ss->r_eq + so->r_eq);
-	for (int it = 0; it < 4; it++) {
+	for (int it = 0; it < DEM_REFINE_MAX && w > 1e-3; it++) {
 		fc_vec3 target = fc_quat_rotate_inv(d->q[S], fc_v3_scale(nO, -1));
-		fc_vec3 step = fc_v3_sub(target, ns);
-		if (fc_v3_norm2(step) < 1e-16)
+		fc_vec3 step = fc_v3_scale(fc_v3_sub(target, ns), w);
+		if (fc_v3_norm2(step) < DEM_REFINE_TOL * DEM_REFINE_TOL)
 			break;
-		fc_vec3 u1 = fc_v3_normalize(fc_v3_axpy(u, w, step)), ns1, n1;
-		fc_vec3 x1 = fc_v3_add(
-			d->x[S], fc_quat_rotate(d->q[S], shape_surface(ss, u1, &ns1)));
-		double phi1 = fc_dem_phi(d, O, x1, &n1);
-		if (phi1 < phi) {
+		fc_vec3 u1 = fc_v3_normalize(fc_v3_add(u, step)), x1, n1, ns1;
+		double d1 = pair_depth(d, S, O, u1, &x1, &n1, &ns1);
+		if (d1 > dep) {
 			u = u1;
 			x = x1;
-			phi = phi1;
+			dep = d1;
 			nO = n1;
 			ns = ns1;
 		} else {
-			w *= 0.5; /* overshoot: a shorter step next */
+			w *= 0.5;
 		}
 	}
+	z->side = 0;
 	z->uw = u;
-	z->depth = -phi;
+	z->depth = dep;
 	z->n = nO; /* outward normal of O: the force on S acts along it */
-	z->x = fc_v3_axpy(x, -0.5 * phi, nO);
+	z->x = fc_v3_axpy(x, 0.5 * dep, nO);
+	z->w = 1;
 }
 
 /* Cosine of the half-angle of the cone of A's directions whose nodes can
@@ -123,79 +133,77 @@ static double cull_cos(double dist, double rmin, double rmax, double rb)
 	return best < -1 ? -1 : best;
 }
 
-/* Group the penetrating nodes (s->pen, npen of them, with s->phi) into zones
- * through the neighbour graph; returns the deepest node of each zone. */
-static int zones_of(const dem_shape *sh, dem_scratch *s, int npen, int *deep,
-                    int maxz)
-{
-	int nz = 0;
-	for (int p = 0; p < npen; p++)
-		s->mark[s->pen[p]] = -1; /* penetrating, not yet in a zone */
-	for (int p = 0; p < npen; p++) {
-		int k0 = s->pen[p];
-		if (s->mark[k0] != -1)
-			continue;
-		int zone = nz < maxz ? nz : maxz - 1;
-		if (nz < maxz) {
-			deep[nz] = k0;
-			nz++;
-		}
-		int top = 0;
-		s->stack[top++] = k0;
-		s->mark[k0] = zone + 1;
-		while (top) {
-			int k = s->stack[--top];
-			if (s->phi[k] < s->phi[deep[zone]])
-				deep[zone] = k;
-			const int *nb = sh->nbr + (size_t)k * DEM_NBR;
-			for (int j = 0; j < DEM_NBR; j++)
-				if (s->mark[nb[j]] == -1) {
-					s->mark[nb[j]] = zone + 1;
-					s->stack[top++] = nb[j];
-				}
-		}
-	}
-	for (int p = 0; p < npen; p++)
-		s->mark[s->pen[p]] = 0;
-	return nz;
-}
-
-/* Nodes of S inside O: zones, each refined. Returns zones written. */
-static int scan_pair(const fc_dem *d, dem_scratch *s, int S, int O, int side,
-                     dem_zone *z, int maxz)
+/* Nodes of S inside O (in S's frame, deepest first, at most max). */
+static int penetrating_nodes(const fc_dem *d, dem_scratch *s, int S, int O,
+                             fc_vec3 *u, double *dep, int max)
 {
 	const dem_shape *ss = &d->shape[d->sh[S]], *so = &d->shape[d->sh[O]];
 	fc_vec3 e = fc_v3_sub(d->x[O], d->x[S]);
 	double dist = fc_v3_norm(e);
 	if (dist < 1e-12)
 		return 0;
+	(void)s;
 	fc_vec3 eb = fc_quat_rotate_inv(d->q[S], fc_v3_scale(e, 1.0 / dist));
 	double cc = cull_cos(dist, ss->r_min, ss->r_max, so->r_max);
 	fc_mat3 R = fc_quat_to_mat3(d->q[S]);
-	int npen = 0;
+	int n = 0;
 	for (int k = 0; k < ss->nn; k++) {
 		if (fc_v3_dot(ss->node_u[k], eb) < cc)
 			continue;
 		fc_vec3 x = fc_v3_add(d->x[S], fc_m3_mul_v(&R, ss->node[k]));
-		double phi = fc_dem_phi(d, O, x, NULL);
-		if (phi < 0) {
-			s->phi[k] = phi;
-			s->pen[npen++] = k;
+		double p = -fc_dem_phi(d, O, x, NULL);
+		if (p <= 0)
+			continue;
+		/* keep the deepest max, sorted */
+		int at = n < max ? n : max;
+		while (at > 0 && dep[at - 1] < p)
+			at--;
+		if (at >= max)
+			continue;
+		int last = n < max ? n : max - 1;
+		for (int i = last; i > at; i--) {
+			u[i] = u[i - 1];
+			dep[i] = dep[i - 1];
 		}
+		u[at] = ss->node_u[k];
+		dep[at] = p;
+		if (n < max)
+			n++;
 	}
-	if (!npen)
-		return 0;
-	int deep[DEM_MAX_ZONES];
-	int nz = zones_of(ss, s, npen, deep, maxz);
-	for (int i = 0; i < nz; i++) {
-		refine_pair(d, S, O, ss->node_u[deep[i]], &z[i]);
-		z[i].side = side;
-	}
-	return nz;
+	return n;
 }
 
-/* Keep the deepest zones, one per neighbourhood of radius tol. */
-static int merge_zones(dem_zone *z, int nz, double tol, dem_zone *out, int maxz)
+static double smooth01(double t)
+{
+	if (t <= 0)
+		return 0;
+	if (t >= 1)
+		return 1;
+	return t * t * (3 - 2 * t);
+}
+
+/* Unit vector a fraction t of the way from a to b (normalised lerp). */
+static fc_vec3 nlerp(fc_vec3 a, fc_vec3 b, double t)
+{
+	return fc_v3_normalize(fc_v3_add(fc_v3_scale(a, 1 - t), fc_v3_scale(b, t)));
+}
+
+typedef double (*depth_fn)(const fc_dem *d, int a, int o, fc_vec3 u);
+
+static double pair_depth_fn(const fc_dem *d, int S, int O, fc_vec3 u)
+{
+	fc_vec3 x, n, ns;
+	return pair_depth(d, S, O, u, &x, &n, &ns);
+}
+
+/* Local maxima of the depth as contacts: distinct refined maxima (closer
+ * than DEM_SAME_MAX are one), each weighted by its prominence over the
+ * saddle that joins it to a deeper one, min over the path between them.
+ * Maxima born or merging at a saddle enter and leave with weight 0, and two
+ * bumps keep their own contacts when the region between them starts to
+ * penetrate: the total force is continuous in the motion. */
+static int weigh_maxima(const fc_dem *d, int S, int O, depth_fn f, dem_zone *z,
+                        int nz, dem_zone *out, int maxz)
 {
 	int nout = 0;
 	for (;;) {
@@ -205,39 +213,55 @@ static int merge_zones(dem_zone *z, int nz, double tol, dem_zone *out, int maxz)
 				best = i;
 		if (best < 0 || nout == maxz)
 			break;
-		out[nout++] = z[best];
-		for (int i = 0; i < nz; i++)
-			if (i != best &&
-			    fc_v3_norm2(fc_v3_sub(z[i].x, z[best].x)) < tol * tol)
-				z[i].depth = -1;
+		dem_zone c = z[best];
 		z[best].depth = -1;
+		int dup = 0;
+		double w = 1;
+		for (int k = 0; k < nout && !dup; k++) {
+			if (fc_v3_norm2(fc_v3_sub(c.x, out[k].x)) <
+			    DEM_SAME_MAX * DEM_SAME_MAX) {
+				dup = 1;
+				break;
+			}
+			double sad = c.depth;
+			for (int j = 1; j < 8; j++)
+				sad = fmin(sad, f(d, S, O, nlerp(c.uw, out[k].uw, j / 8.0)));
+			w *= smooth01((c.depth - fmax(sad, 0.0)) / (0.5 * c.depth));
+		}
+		if (dup || w < 1e-3)
+			continue;
+		c.w = w;
+		out[nout++] = c;
 	}
 	return nout;
 }
 
-/* History: the nearest old contact within tol gives its tangential spring. */
+/* History: the nearest old contact within tol gives its springs. */
 static void inherit(dem_contact *c, const dem_contact *old, int nold, double tol)
 {
-	c->xi = fc_v3(0, 0, 0);
+	c->xi = c->mr = fc_v3(0, 0, 0);
 	double best = tol * tol;
 	for (int k = 0; k < nold; k++) {
+		if (old[k].side != c->side)
+			continue;
 		double d2 = fc_v3_norm2(fc_v3_sub(old[k].x, c->x));
 		if (d2 < best) {
 			best = d2;
 			c->xi = old[k].xi;
+			c->mr = old[k].mr;
 		}
 	}
 }
 
-static void zone_to_contact(const dem_zone *z, int force_on_a_sign,
-                            dem_contact *c)
+static void zone_to_contact(const dem_zone *z, dem_contact *c)
 {
 	memset(c, 0, sizeof *c);
 	c->side = z->side;
 	c->uw = z->uw;
 	c->x = z->x;
-	c->n = fc_v3_scale(z->n, force_on_a_sign);
+	c->n = z->n;
 	c->depth = z->depth;
+	c->w = z->w;
 }
 
 int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
@@ -245,7 +269,7 @@ int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
                          dem_contact *out)
 {
 	const dem_shape *sa = &d->shape[d->sh[a]], *sb = &d->shape[d->sh[b]];
-	double tol = 0.25 * fmin(sa->r_eq, sb->r_eq);
+	const double tol = DEM_HIST_TOL;
 	if (sa->sphere && sb->sphere) {
 		fc_vec3 e = fc_v3_sub(d->x[a], d->x[b]);
 		double dist = fc_v3_norm(e), depth = sa->radius + sb->radius - dist;
@@ -256,32 +280,37 @@ int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
 		out->n = n;
 		out->depth = depth;
 		out->x = fc_v3_axpy(d->x[b], sb->radius - 0.5 * depth, n);
+		out->w = 1;
 		inherit(out, old, nold, tol);
 		return 1;
 	}
-	dem_zone z[2 * DEM_MAX_ZONES], m[DEM_MAX_ZONES];
-	int nz = 0;
+	/* candidates on a's surface: a's nodes inside b, b's nodes inside a
+	 * (seen from a's centre), or last step's maxima */
+	enum { NC = 3 * DEM_MAX_ZONES };
+	fc_vec3 cu[2 * NC];
+	double cd[2 * NC];
+	int nc = 0;
 	if (full || nold == 0) {
-		nz = scan_pair(d, s, a, b, 0, z, DEM_MAX_ZONES);
-		nz += scan_pair(d, s, b, a, 1, z + nz, DEM_MAX_ZONES);
-	} else {
-		/* warm start: refine the zones of the last step from where
-		 * they were; new zones wait for the next full scan */
-		for (int k = 0; k < nold && nz < 2 * DEM_MAX_ZONES; k++) {
-			int S = old[k].side ? b : a, O = old[k].side ? a : b;
-			refine_pair(d, S, O, old[k].uw, &z[nz]);
-			z[nz].side = old[k].side;
-			nz++;
+		nc = penetrating_nodes(d, s, a, b, cu, cd, NC);
+		fc_vec3 ub[NC];
+		double db[NC];
+		int nb = penetrating_nodes(d, s, b, a, ub, db, NC);
+		for (int k = 0; k < nb; k++) {
+			fc_vec3 y = fc_v3_add(d->x[b], fc_quat_rotate(
+				d->q[b], shape_surface(sb, ub[k], NULL)));
+			cu[nc++] = fc_v3_normalize(
+				fc_quat_rotate_inv(d->q[a], fc_v3_sub(y, d->x[a])));
 		}
+	} else {
+		for (int k = 0; k < nold && nc < 2 * NC; k++)
+			cu[nc++] = old[k].uw;
 	}
-	/* the force on a: along n_b for a's points in b, against n_a for b's
-	 * points in a */
-	for (int i = 0; i < nz; i++)
-		if (z[i].side)
-			z[i].n = fc_v3_scale(z[i].n, -1);
-	int nm = merge_zones(z, nz, tol, m, DEM_MAX_ZONES);
+	dem_zone z[2 * NC], m[DEM_MAX_ZONES];
+	for (int k = 0; k < nc; k++)
+		refine_pair(d, a, b, cu[k], &z[k]);
+	int nm = weigh_maxima(d, a, b, pair_depth_fn, z, nc, m, DEM_MAX_ZONES);
 	for (int i = 0; i < nm; i++) {
-		zone_to_contact(&m[i], 1, &out[i]);
+		zone_to_contact(&m[i], &out[i]);
 		inherit(&out[i], old, nold, tol);
 	}
 	return nm;
@@ -318,44 +347,62 @@ static int over_hole(const fc_dem *d, int w, fc_vec3 x)
 	return fc_wall_in_hole(wl, u, v);
 }
 
-/* The deepest point of body a behind the plane (n, c), refined towards the
- * support point in direction -n, staying off the holes. */
-static void refine_wall(const fc_dem *d, int a, int w, fc_vec3 n, double c,
-                        fc_vec3 u, dem_zone *z)
+/* Depth of a's surface point in direction u behind wall w's face (0 over a
+ * hole: there is no board there). */
+static double wall_depth(const fc_dem *d, int a, int w, fc_vec3 u, fc_vec3 *x,
+                         fc_vec3 *ns)
 {
+	fc_vec3 n;
+	double c;
+	fc_dem_wall_plane(d, w, &n, &c);
 	const dem_shape *s = &d->shape[d->sh[a]];
-	fc_vec3 m = fc_quat_rotate_inv(d->q[a], fc_v3_scale(n, -1)), ns;
-	fc_vec3 x = fc_v3_add(d->x[a], fc_quat_rotate(d->q[a],
-	                                              shape_surface(s, u, &ns)));
-	double sd = fc_v3_dot(n, x) - c, w8 = 1.0;
-	for (int it = 0; it < 4; it++) {
-		fc_vec3 step = fc_v3_sub(m, ns);
-		if (fc_v3_norm2(step) < 1e-16)
+	*x = fc_v3_add(d->x[a], fc_quat_rotate(d->q[a], shape_surface(s, u, ns)));
+	if (over_hole(d, w, *x))
+		return 0;
+	return c - fc_v3_dot(n, *x);
+}
+
+static double wall_depth_fn(const fc_dem *d, int a, int w, fc_vec3 u)
+{
+	fc_vec3 x, ns;
+	return wall_depth(d, a, w, u, &x, &ns);
+}
+
+/* Ascend to the locally deepest point of body a behind the plane of wall w
+ * (the support point in direction -n), staying off the holes. */
+static void refine_wall(const fc_dem *d, int a, int w, fc_vec3 n, fc_vec3 u,
+                        dem_zone *z)
+{
+	fc_vec3 m = fc_quat_rotate_inv(d->q[a], fc_v3_scale(n, -1)), ns, x;
+	double dep = wall_depth(d, a, w, u, &x, &ns), st = 1.0;
+	for (int it = 0; it < DEM_REFINE_MAX && st > 1e-3; it++) {
+		fc_vec3 step = fc_v3_scale(fc_v3_sub(m, ns), st);
+		if (fc_v3_norm2(step) < DEM_REFINE_TOL * DEM_REFINE_TOL)
 			break;
-		fc_vec3 u1 = fc_v3_normalize(fc_v3_axpy(u, w8, step)), ns1;
-		fc_vec3 x1 = fc_v3_add(d->x[a], fc_quat_rotate(d->q[a],
-		                                               shape_surface(s, u1, &ns1)));
-		double sd1 = fc_v3_dot(n, x1) - c;
-		if (sd1 < sd && !over_hole(d, w, x1)) {
+		fc_vec3 u1 = fc_v3_normalize(fc_v3_add(u, step)), ns1, x1;
+		double d1 = wall_depth(d, a, w, u1, &x1, &ns1);
+		if (d1 > dep) {
 			u = u1;
 			x = x1;
-			sd = sd1;
+			dep = d1;
 			ns = ns1;
 		} else {
-			w8 *= 0.5;
+			st *= 0.5;
 		}
 	}
 	z->side = 0;
 	z->uw = u;
-	z->depth = -sd;
+	z->depth = dep;
 	z->n = n;
-	z->x = fc_v3_axpy(x, -0.5 * sd, n);
+	z->x = fc_v3_axpy(x, 0.5 * dep, n);
+	z->w = 1;
 }
 
 int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
                          const dem_contact *old, int nold, int full,
                          dem_contact *out)
 {
+	(void)s;
 	fc_vec3 n;
 	double c;
 	if (!fc_dem_wall_plane(d, w, &n, &c))
@@ -364,77 +411,96 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 	double h = fc_v3_dot(n, d->x[a]) - c;
 	if (h > sh->r_max)
 		return 0;
-	dem_zone z[2 * DEM_MAX_ZONES], m[DEM_MAX_ZONES];
-	int nz = 0, have_plane_hist = 0;
-	for (int k = 0; k < nold; k++)
-		have_plane_hist |= old[k].side == 0;
+	const double tol = DEM_HIST_TOL;
+	enum { NC = 3 * DEM_MAX_ZONES };
+	dem_zone z[NC + DEM_MAX_ZONES], m[DEM_MAX_ZONES];
+	int nz = 0, nm = 0;
 	if (sh->sphere) {
 		fc_vec3 foot = fc_v3_axpy(d->x[a], -h, n);
 		if (h < sh->radius && !over_hole(d, w, foot)) {
-			z[0].side = 0;
-			z[0].uw = fc_v3(0, 0, 0);
-			z[0].depth = sh->radius - h;
-			z[0].n = n;
-			z[0].x = fc_v3_axpy(foot, 0.5 * z[0].depth, n);
-			nz = 1;
+			m[0].side = 0;
+			m[0].uw = fc_v3(0, 0, 0);
+			m[0].depth = sh->radius - h;
+			m[0].n = n;
+			m[0].x = fc_v3_axpy(foot, 0.5 * m[0].depth, n);
+			m[0].w = 1;
+			nm = 1;
 		}
-	} else if (full || !have_plane_hist) {
-		fc_vec3 mb = fc_quat_rotate_inv(d->q[a], fc_v3_scale(n, -1));
-		fc_mat3 R = fc_quat_to_mat3(d->q[a]);
-		int npen = 0;
-		for (int k = 0; k < sh->nn; k++) {
-			double pen = fc_v3_dot(sh->node[k], mb) - h; /* > 0: behind */
-			if (pen <= 0)
-				continue;
-			fc_vec3 x = fc_v3_add(d->x[a], fc_m3_mul_v(&R, sh->node[k]));
-			if (over_hole(d, w, x))
-				continue;
-			s->phi[k] = -pen;
-			s->pen[npen++] = k;
-		}
-		int deep[DEM_MAX_ZONES];
-		int nd = npen ? zones_of(sh, s, npen, deep, DEM_MAX_ZONES) : 0;
-		for (int i = 0; i < nd; i++)
-			refine_wall(d, a, w, n, c, sh->node_u[deep[i]], &z[nz++]);
 	} else {
-		for (int k = 0; k < nold && nz < DEM_MAX_ZONES; k++)
-			if (old[k].side == 0)
-				refine_wall(d, a, w, n, c, old[k].uw, &z[nz++]);
+		int have_hist = 0;
+		for (int k = 0; k < nold; k++)
+			have_hist |= old[k].side == 0;
+		fc_vec3 cu[NC];
+		int nc = 0;
+		if (full || !have_hist) {
+			fc_vec3 mb = fc_quat_rotate_inv(d->q[a], fc_v3_scale(n, -1));
+			fc_mat3 R = fc_quat_to_mat3(d->q[a]);
+			double cd[NC];
+			for (int k = 0; k < sh->nn; k++) {
+				double pen = fc_v3_dot(sh->node[k], mb) - h;
+				if (pen <= 0)
+					continue;
+				fc_vec3 x = fc_v3_add(d->x[a], fc_m3_mul_v(&R, sh->node[k]));
+				if (over_hole(d, w, x))
+					continue;
+				int at = nc < NC ? nc : NC;
+				while (at > 0 && cd[at - 1] < pen)
+					at--;
+				if (at >= NC)
+					continue;
+				int last = nc < NC ? nc : NC - 1;
+				for (int i = last; i > at; i--) {
+					cu[i] = cu[i - 1];
+					cd[i] = cd[i - 1];
+				}
+				cu[at] = sh->node_u[k];
+				cd[at] = pen;
+				if (nc < NC)
+					nc++;
+			}
+		} else {
+			for (int k = 0; k < nold && nc < NC; k++)
+				if (old[k].side == 0)
+					cu[nc++] = old[k].uw;
+		}
+		for (int k = 0; k < nc; k++)
+			refine_wall(d, a, w, n, cu[k], &z[nz++]);
+		nm = weigh_maxima(d, a, w, wall_depth_fn, z, nz, m, DEM_MAX_ZONES);
 	}
-	/* hole rims: sharp edges sampled as points, tested against the fruit */
+	/* hole rims: sharp edges sampled as points, tested against the fruit;
+	 * each run of penetrating points along a rim is one contact */
 	if (w != FC_WALL_LID && d->nrim[w]) {
 		const fc_vec3 *rp = d->rim[w];
 		int nr = d->nrim[w], cur = -1, last = -2;
 		double r2 = sh->r_max * sh->r_max;
-		for (int i = 0; i < nr && nz < 2 * DEM_MAX_ZONES; i++) {
+		for (int i = 0; i < nr; i++) {
 			if (fc_v3_norm2(fc_v3_sub(rp[i], d->x[a])) > r2)
 				continue;
 			fc_vec3 na;
 			double phi = fc_dem_phi(d, a, rp[i], &na);
 			if (phi >= 0)
 				continue;
-			/* points of a loop within 3 indices belong to one zone
-			 * (inner and outer face points alternate) */
 			int same = cur >= 0 && d->rim_loop[w][i] == d->rim_loop[w][last] &&
 			           i - last <= 3;
 			if (!same) {
-				cur = nz++;
-				z[cur].depth = -1;
+				if (nm == DEM_MAX_ZONES)
+					break;
+				cur = nm++;
+				m[cur].depth = -1;
 			}
 			last = i;
-			if (-phi > z[cur].depth) {
-				z[cur].side = 2;
-				z[cur].uw = rp[i];
-				z[cur].depth = -phi;
-				z[cur].n = fc_v3_scale(na, -1);
-				z[cur].x = fc_v3_axpy(rp[i], -0.5 * phi, na);
+			if (-phi > m[cur].depth) {
+				m[cur].side = 2;
+				m[cur].uw = rp[i];
+				m[cur].depth = -phi;
+				m[cur].n = fc_v3_scale(na, -1);
+				m[cur].x = fc_v3_axpy(rp[i], -0.5 * phi, na);
+				m[cur].w = 1;
 			}
 		}
 	}
-	double tol = 0.25 * sh->r_eq;
-	int nm = merge_zones(z, nz, tol, m, DEM_MAX_ZONES);
 	for (int i = 0; i < nm; i++) {
-		zone_to_contact(&m[i], 1, &out[i]);
+		zone_to_contact(&m[i], &out[i]);
 		inherit(&out[i], old, nold, tol);
 	}
 	return nm;
@@ -448,15 +514,15 @@ void fc_dem_contact_force(fc_dem *d, dem_contact *c)
 	int a = c->a, b = c->b;
 	const dem_shape *sa = &d->shape[d->sh[a]];
 	double E2 = mt->E, n2 = mt->nu, mu = mt->mu_ff, Rs, ms;
-	fc_vec3 va = fc_v3_add(d->v[a], fc_v3_cross(fc_dem_omega(d, a),
-	                                            fc_v3_sub(c->x, d->x[a])));
+	fc_vec3 wa = fc_dem_omega(d, a), wb = fc_v3(0, 0, 0);
+	fc_vec3 va = fc_v3_add(d->v[a], fc_v3_cross(wa, fc_v3_sub(c->x, d->x[a])));
 	fc_vec3 vb = fc_v3(0, 0, 0);
 	if (b >= 0) {
 		const dem_shape *sb = &d->shape[d->sh[b]];
 		Rs = sa->r_eq * sb->r_eq / (sa->r_eq + sb->r_eq);
 		ms = d->m[a] * d->m[b] / (d->m[a] + d->m[b]);
-		vb = fc_v3_add(d->v[b], fc_v3_cross(fc_dem_omega(d, b),
-		                                    fc_v3_sub(c->x, d->x[b])));
+		wb = fc_dem_omega(d, b);
+		vb = fc_v3_add(d->v[b], fc_v3_cross(wb, fc_v3_sub(c->x, d->x[b])));
 	} else {
 		E2 = mt->E_wall;
 		n2 = mt->nu_wall;
@@ -497,5 +563,32 @@ void fc_dem_contact_force(fc_dem *d, dem_contact *c)
 		ft = fc_v3_scale(xi, -kt);
 	}
 	c->xi = xi;
-	c->f = fc_v3_axpy(ft, Fn, n);
+	c->f = fc_v3_scale(fc_v3_axpy(ft, Fn, n), c->w);
+	/* rolling resistance (Ai et al. 2011, model C, "EPSD"): an
+	 * incremental torque spring on the relative rolling rotation, capped
+	 * at mu_r R* Fn, with viscous damping of ratio eta_r while below the
+	 * cap; moments of inertia about the contact point from 1.4 m r^2 */
+	fc_vec3 mr = fc_v3(0, 0, 0);
+	c->md = fc_v3(0, 0, 0);
+	if (mt->mu_roll > 0) {
+		fc_vec3 wr = fc_v3_sub(wa, wb);
+		wr = fc_v3_axpy(wr, -fc_v3_dot(wr, n), n);
+		double kr = 2.25 * mt->mu_roll * mt->mu_roll * Rs * Rs * kn;
+		mr = fc_v3_axpy(c->mr, -fc_v3_dot(c->mr, n), n);
+		mr = fc_v3_axpy(mr, -kr * d->dt, wr);
+		double mmax = mt->mu_roll * Rs * Fn, ml = fc_v3_norm(mr);
+		if (ml > mmax) {
+			mr = fc_v3_scale(mr, mmax / ml);
+		} else {
+			double Ia = 1.4 * d->m[a] * sa->r_eq * sa->r_eq, Ir = Ia;
+			if (b >= 0) {
+				const dem_shape *sb = &d->shape[d->sh[b]];
+				double Ib = 1.4 * d->m[b] * sb->r_eq * sb->r_eq;
+				Ir = Ia * Ib / (Ia + Ib);
+			}
+			double cr = mt->eta_roll * 2.0 * sqrt(Ir * kr);
+			c->md = fc_v3_scale(wr, -cr);
+		}
+	}
+	c->mr = mr; /* unweighted: the spring state */
 }

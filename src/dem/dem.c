@@ -30,7 +30,7 @@ fc_status fc_dem_material_check(const fc_dem_material *m)
 	FC_CHECK(m->restitution > 0 && m->restitution <= 1, FC_ERR_ARG,
 	         "coefficient of restitution %g must lie in (0, 1]",
 	         m->restitution);
-	FC_CHECK(m->mu_ff >= 0 && m->mu_fw >= 0, FC_ERR_ARG,
+	FC_CHECK(m->mu_ff >= 0 && m->mu_fw >= 0 && m->mu_roll >= 0, FC_ERR_ARG,
 	         "friction coefficients must not be negative");
 	return FC_OK;
 }
@@ -47,11 +47,14 @@ fc_status fc_dem_opts_from_params(const fc_params *p, fc_dem_opts *o)
 	o->mat.restitution = k->restitution;
 	o->mat.mu_ff = k->friction_fruit;
 	o->mat.mu_fw = k->friction_wall;
+	o->mat.mu_roll = k->rolling_friction;
+	o->mat.eta_roll = k->rolling_damping;
 	o->gravity = 9.81;
 	o->dt = k->dt;
 	o->t_max = k->t_max;
 	o->nodes = (int)k->nodes;
 	o->lut_size = (int)k->lut_size;
+	o->sh_degree = (int)k->sh_degree;
 	o->settle_ke = k->settle_energy;
 	o->settle_speed = k->settle_speed;
 	o->settle_checks = (int)k->settle_checks;
@@ -183,6 +186,7 @@ void fc_dem_destroy(fc_dem **dp)
 	fc_free(d->cell_next);
 	fc_free(d->res);
 	fc_free(d->nres);
+	fc_sh_projector_destroy(&d->proj);
 	fc_package_destroy(&d->pkg);
 	fc_free(d);
 	*dp = NULL;
@@ -293,8 +297,27 @@ fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m, const char *name,
 		b->v[i] = fc_m3_tmul_v(&fr, fc_v3_sub(b->v[i], mp.centroid));
 		rmax = fmax(rmax, fc_v3_norm(b->v[i]));
 	}
-	fc_status st = fc_radial_lut_from_mesh(b, fc_v3(0, 0, 0), d->o.lut_size,
-	                                       name, &s->lut);
+	fc_status st = FC_OK;
+	if (!d->proj) {
+		int nd = 6 * fc_sh_count(d->o.sh_degree);
+		st = fc_sh_projector_create(d->o.sh_degree, nd, &d->proj);
+	}
+	double *r = NULL;
+	fc_shape *sh = NULL;
+	if (st == FC_OK) {
+		r = fc_malloc((size_t)d->proj->n, sizeof *r);
+		st = r ? fc_shape_signature(b, fc_v3(0, 0, 0), d->proj->dirs,
+		                            d->proj->n, r, name) :
+		         FC_FAIL(FC_ERR_NOMEM, "out of memory");
+	}
+	if (st == FC_OK)
+		st = fc_shape_create(d->o.sh_degree, &sh);
+	if (st == FC_OK) {
+		fc_sh_projector_apply(d->proj, r, sh->coef);
+		st = fc_radial_lut_from_shape(sh, d->o.lut_size, &s->lut);
+	}
+	fc_shape_destroy(&sh);
+	fc_free(r);
 	fc_mesh_destroy(&b);
 	if (st == FC_OK)
 		st = make_nodes(s, d->o.nodes);

@@ -6,6 +6,10 @@
 
 #define DEM_NBR 6          /* neighbours per surface node (zones) */
 #define DEM_MAX_ZONES 8    /* contact zones per pair and direction */
+#define DEM_REFINE_MAX 20  /* refinement steps of a contact point */
+#define DEM_REFINE_TOL 1e-6 /* converged when a step turns u less [rad] */
+#define DEM_HIST_TOL 0.003 /* a contact moves less than this per step [m] */
+#define DEM_SAME_MAX 2e-4  /* refined maxima closer than this are one [m] */
 
 /* A body template: a database shape or a sphere, in its principal frame
  * about its centroid. */
@@ -31,8 +35,11 @@ typedef struct dem_contact {
 	int side;      /* the surface point lies on a (0) or on b (1) */
 	fc_vec3 uw;    /* refined direction, in the frame of that body */
 	fc_vec3 xi;    /* tangential spring [m], world */
+	fc_vec3 mr;    /* rolling-resistance spring torque on a [N m], world */
+	fc_vec3 md;    /* its viscous part (not history) */
 	fc_vec3 x, n;  /* contact point; normal (force on a along +n) */
 	double depth;
+	double w;      /* weight of a zone close to a deeper one, in (0, 1] */
 	fc_vec3 f;     /* force on a */
 } dem_contact;
 
@@ -50,7 +57,7 @@ typedef struct dem_zone {
 	int side;
 	fc_vec3 uw;
 	fc_vec3 x, n;
-	double depth;
+	double depth, w;
 } dem_zone;
 
 struct fc_dem {
@@ -63,6 +70,7 @@ struct fc_dem {
 	long steps;
 	int forces_valid; /* f, tq belong to the current state */
 	/* templates */
+	fc_sh_projector *proj; /* fits the contact surface of each mesh */
 	int nshape, cap_shape;
 	dem_shape *shape;
 	/* bodies, structure of arrays */

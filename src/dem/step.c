@@ -227,12 +227,15 @@ static fc_status compute_forces(fc_dem *d)
 			d->f[a] = fc_v3_add(d->f[a], c->f);
 			d->tq[a] = fc_v3_add(d->tq[a],
 			                     fc_v3_cross(fc_v3_sub(c->x, d->x[a]), c->f));
+			fc_vec3 mroll = fc_v3_add(c->mr, c->md);
+			d->tq[a] = fc_v3_axpy(d->tq[a], c->w, mroll);
 			if (c->b >= 0) {
 				int b = c->b;
 				d->f[b] = fc_v3_sub(d->f[b], c->f);
 				d->tq[b] = fc_v3_sub(
 					d->tq[b],
 					fc_v3_cross(fc_v3_sub(c->x, d->x[b]), c->f));
+				d->tq[b] = fc_v3_axpy(d->tq[b], -c->w, mroll);
 			}
 		}
 	d->nc = m;

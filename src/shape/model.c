@@ -110,6 +110,7 @@ fc_status fc_shape_model_build(int degree, const double *coef, int n,
 	FC_CHECK_GOTO(st, mu && cov && tmp && ev, FC_ERR_NOMEM, done,
 	              "out of memory");
 
+	fc_blas_serial(); /* reproducible factorisations, whatever the threads */
 	for (int j = 0; j < n; j++)
 		for (int i = 0; i < nc; i++)
 			mu[i] += coef[(size_t)j * nc + i] / n;

@@ -94,6 +94,9 @@ fc_status fc_sh_fit(int degree, const fc_vec3 *dirs, int n, const double *r,
 	}
 	fc_free(y);
 	memcpy(b, r, (size_t)n * nrhs * sizeof *b);
+	/* results must not depend on the thread count (a threaded BLAS sums
+	 * in another order): these problems are small, run them serially */
+	fc_blas_serial();
 	lapack_int info = LAPACKE_dgels(LAPACK_COL_MAJOR, 'N', n, nc, nrhs, a,
 	                                n, b, n);
 	fc_free(a);
@@ -152,4 +155,67 @@ double fc_sphere_quadrature(int nt, int np, double (*f)(void *, fc_vec3),
 		sum += ws[i] * row * (2.0 * FC_PI / np);
 	}
 	return sum;
+}
+
+fc_status fc_sh_projector_create(int degree, int n, fc_sh_projector **out)
+{
+	*out = NULL;
+	const int nc = fc_sh_count(degree);
+	FC_CHECK(degree >= 0 && degree <= FC_SH_MAX_DEGREE && n >= nc, FC_ERR_ARG,
+	         "SH projector: %d directions cannot fit degree %d", n, degree);
+	fc_sh_projector *p;
+	FC_CALLOC(p, 1);
+	p->degree = degree;
+	p->n = n;
+	p->dirs = fc_malloc((size_t)n, sizeof *p->dirs);
+	p->pinv = fc_malloc((size_t)nc * n, sizeof *p->pinv);
+	double *eye = fc_calloc((size_t)n * n, sizeof *eye);
+	double *x = fc_malloc((size_t)nc * n, sizeof *x);
+	fc_status st = FC_OK;
+	if (!p->dirs || !p->pinv || !eye || !x) {
+		st = FC_FAIL(FC_ERR_NOMEM, "out of memory for an SH projector");
+		goto done;
+	}
+	fc_sphere_fibonacci(n, p->dirs);
+	/* min || A X - I ||: X = A^+ (nc x n); column j of I is e_j */
+	for (int j = 0; j < n; j++)
+		eye[(size_t)j * n + j] = 1.0;
+	st = fc_sh_fit(degree, p->dirs, n, eye, n, x);
+	if (st != FC_OK)
+		goto done;
+	/* x holds coefficient vectors column by column: x[j*nc + i] =
+	 * (A^+)_{i j}; store row-major for the matrix-vector product */
+	for (int j = 0; j < n; j++)
+		for (int i = 0; i < nc; i++)
+			p->pinv[(size_t)i * n + j] = x[(size_t)j * nc + i];
+done:
+	fc_free(eye);
+	fc_free(x);
+	if (st != FC_OK)
+		fc_sh_projector_destroy(&p);
+	*out = p;
+	return st;
+}
+
+void fc_sh_projector_destroy(fc_sh_projector **p)
+{
+	if (!p || !*p)
+		return;
+	fc_free((*p)->dirs);
+	fc_free((*p)->pinv);
+	fc_free(*p);
+	*p = NULL;
+}
+
+void fc_sh_projector_apply(const fc_sh_projector *p, const double *r,
+                           double *coef)
+{
+	const int nc = fc_sh_count(p->degree);
+	for (int i = 0; i < nc; i++) {
+		const double *row = p->pinv + (size_t)i * p->n;
+		double s = 0;
+		for (int j = 0; j < p->n; j++)
+			s += row[j] * r[j];
+		coef[i] = s;
+	}
 }
