@@ -228,6 +228,21 @@ FC_API fc_status fc_obj_write(const fc_mesh *m, const char *path);
 /** Write binary little-endian PLY. */
 FC_API fc_status fc_ply_write(const fc_mesh *m, const char *path);
 
+/** A named per-triangle or per-vertex array for VTK output. */
+typedef struct fc_vtk_array {
+	const char *name;
+	int ncomp;          /* 1 (scalar) or 3 (vector) */
+	const double *data; /* ncomp values per triangle (or vertex) */
+} fc_vtk_array;
+
+/**
+ * Write a mesh as a VTK XML PolyData file (.vtp, ASCII) for ParaView, with
+ * optional cell (per-triangle) and point (per-vertex) arrays.
+ */
+FC_API fc_status fc_vtp_write(const fc_mesh *m, const char *path,
+                              const fc_vtk_array *cell, int ncell,
+                              const fc_vtk_array *point, int npoint);
+
 /* ------------------------------------------------------------------ checks */
 
 typedef struct fc_mesh_topology {

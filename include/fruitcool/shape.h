@@ -108,6 +108,9 @@ FC_API void fc_shape_radius_range(const fc_shape *s, double *rmin,
  * vertices), displaced radially. FC_ERR_ARG if r <= 0 anywhere on it. */
 FC_API fc_status fc_shape_mesh(const fc_shape *s, int level, fc_mesh **out);
 
+/** A sphere of radius r [m] about the origin, icosphere of `level`. */
+FC_API fc_status fc_shape_mesh_sphere(double r, int level, fc_mesh **out);
+
 /** Unit icosphere of subdivision `level` (shared vertices). */
 FC_API fc_status fc_icosphere(int level, fc_mesh **out);
 

@@ -44,6 +44,15 @@ int cli_cmd_help(int argc, char **argv);
 int cli_cmd_version(int argc, char **argv);
 int cli_cmd_validate(int argc, char **argv);
 int cli_cmd_shape(int argc, char **argv);
+int cli_cmd_flow(int argc, char **argv);
+int cli_cmd_pack(int argc, char **argv);
+
+/* Parse "CASE.ini [--out DIR] [--set s.k=v]...": defaults, the file, the
+ * overrides; `out` gets the run folder (default runs/CASE). */
+int cli_case_args(const char *cmd, int argc, char **argv, fc_params *p,
+                  char *out, size_t n);
+/* Write OUT/case.used.ini, the effective configuration. */
+int cli_write_used_case(const fc_params *p, const char *out);
 
 const cli_cmd *cli_commands(int *n);
 

@@ -25,6 +25,35 @@ static const cli_cmd commands[] = {
 	 "train-synthetic\n"
 	 "           rebuild a built-in model from its synthetic training\n"
 	 "           population (how data/models/braeburn.shm is made)\n"},
+	{"pack", cli_cmd_pack, "pack fruit into a package by gravity (DEM)",
+	 "usage: fruitcool pack CASE.ini [--out DIR] [--set SECTION.KEY=VALUE]...\n"
+	 "\n"
+	 "Packs [packing] count fruit drawn from the shape database (packing.database,\n"
+	 "or one generated from [shape] into DIR/shapes) into the [package], or drops\n"
+	 "the spheres of packing.spheres (lines 'id d x y z', SI). Writes into DIR\n"
+	 "(default runs/CASE): case.used.ini, packing.csv (fruit id, shape id, centre,\n"
+	 "quaternion), scene.fcs (what the CFD reads), scene-spheres.fcs (the same\n"
+	 "centres, volume-equivalent spheres), packed.stl, packing.vtp (ParaView) and\n"
+	 "packing-summary.tsv (fill height, porosities, coordination, overlaps, steps,\n"
+	 "times). Exits 1 if the packing did not settle within packing.t_max.\n"},
+	{"flow", cli_cmd_flow, "steady incompressible flow (CFD) of a box case",
+	 "usage: fruitcool flow CASE.ini [--out DIR] [--set SECTION.KEY=VALUE]...\n"
+	 "                          [--restart STATE.fcs | --fresh]\n"
+	 "\n"
+	 "Solves the steady incompressible flow of the case's [grid] (a box,\n"
+	 "cells and stretching per axis) and [flow] (properties, one boundary\n"
+	 "condition per side, SIMPLEC controls) sections. Writes into DIR (default\n"
+	 "flow-CASE): case.used.ini, residuals.tsv (one line per iteration:\n"
+	 "normalised residuals, monitors, pressure solves), flow.vtr or flow.pvtr\n"
+	 "with one piece per rank (ParaView), and state.fcs, the restart state,\n"
+	 "every flow.restart_every iterations and at the end.\n"
+	 "\n"
+	 "Resuming: when DIR/state.fcs exists the run continues from it (on any\n"
+	 "number of ranks) up to flow.max_iter iterations in all; --restart FILE\n"
+	 "starts from another state, --fresh ignores and replaces DIR's state.\n"
+	 "Under mpirun the grid is split over the ranks (grid.ranks_x/y/z).\n"
+	 "Prints a summary (cells, iterations, residuals, pressure drop, time).\n"
+	 "Exits 1 on divergence (the last state is written to state-diverged.fcs).\n"},
 	{"validate", cli_cmd_validate, "run the built-in verification and validation cases",
 	 "usage: fruitcool validate [--list] [--all] [--workdir DIR] [NAME...]\n"
 	 "\n"
@@ -210,7 +239,9 @@ int main(int argc, char **argv)
 				printf("%s", c[k].usage);
 				return CLI_OK;
 			}
-			return c[k].fn(argc - i - 1, argv + i + 1);
+			int rc = c[k].fn(argc - i - 1, argv + i + 1);
+			fc_grid_mpi_finalize(); /* if a command started MPI */
+			return rc;
 		}
 	fprintf(stderr, "fruitcool: unknown command '%s'\n", argv[i]);
 	usage(stderr);

@@ -146,12 +146,24 @@ static int penetrating_nodes(const fc_dem *d, dem_scratch *s, int S, int O,
 	fc_vec3 eb = fc_quat_rotate_inv(d->q[S], fc_v3_scale(e, 1.0 / dist));
 	double cc = cull_cos(dist, ss->r_min, ss->r_max, so->r_max);
 	fc_mat3 R = fc_quat_to_mat3(d->q[S]);
+	/* nodes are tested in O's frame: x_O = Q (c_S - c_O) + Q R_S p, with
+	 * Q = R_O^T; the radial gap F = |x| - r(x/|x|) ranks them (its sign
+	 * is that of the signed distance) and needs no gradient */
+	fc_mat3 Ro = fc_quat_to_mat3(d->q[O]), Rt = fc_m3_transpose(&Ro);
+	fc_mat3 M = fc_m3_mul(&Rt, &R);
+	fc_vec3 off = fc_m3_mul_v(&Rt, fc_v3_sub(d->x[S], d->x[O]));
+	double rb2 = so->r_max * so->r_max;
 	int n = 0;
 	for (int k = 0; k < ss->nn; k++) {
 		if (fc_v3_dot(ss->node_u[k], eb) < cc)
 			continue;
-		fc_vec3 x = fc_v3_add(d->x[S], fc_m3_mul_v(&R, ss->node[k]));
-		double p = -fc_dem_phi(d, O, x, NULL);
+		fc_vec3 xo = fc_v3_add(off, fc_m3_mul_v(&M, ss->node[k]));
+		double r2 = fc_v3_norm2(xo);
+		if (r2 >= rb2)
+			continue;
+		double rx = sqrt(r2);
+		double p = (so->sphere ? so->radius :
+		            fc_radial_lut_eval(so->lut, xo, NULL)) - rx;
 		if (p <= 0)
 			continue;
 		/* keep the deepest max, sorted */
@@ -264,6 +276,35 @@ static void zone_to_contact(const dem_zone *z, dem_contact *c)
 	c->w = z->w;
 }
 
+/* Drop candidates within 1.5 node spacings of a deeper one: their ascent
+ * leads to the same local maximum. Keeps the order deepest first. */
+static int thin_candidates(fc_vec3 *u, double *dep, int n, int nn)
+{
+	/* sort by depth (insertion: n is small) */
+	for (int i = 1; i < n; i++)
+		for (int j = i; j > 0 && dep[j] > dep[j - 1]; j--) {
+			fc_vec3 tu = u[j];
+			u[j] = u[j - 1];
+			u[j - 1] = tu;
+			double td = dep[j];
+			dep[j] = dep[j - 1];
+			dep[j - 1] = td;
+		}
+	double sp = 1.5 * sqrt(4.0 * FC_PI / nn), cmin = cos(sp);
+	int m = 0;
+	for (int i = 0; i < n; i++) {
+		int near = 0;
+		for (int k = 0; k < m && !near; k++)
+			near = fc_v3_dot(u[i], u[k]) > cmin;
+		if (!near) {
+			u[m] = u[i];
+			dep[m] = dep[i];
+			m++;
+		}
+	}
+	return m;
+}
+
 int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
                          const dem_contact *old, int nold, int full,
                          dem_contact *out)
@@ -291,20 +332,30 @@ int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
 	double cd[2 * NC];
 	int nc = 0;
 	if (full || nold == 0) {
-		nc = penetrating_nodes(d, s, a, b, cu, cd, NC);
+		/* the line of centres: an ascent from it finds the contact of
+		 * convex-ish bodies even while the overlap is smaller than the
+		 * node spacing */
+		fc_vec3 e = fc_v3_sub(d->x[b], d->x[a]);
+		cu[0] = fc_v3_normalize(fc_quat_rotate_inv(d->q[a], e));
+		cd[0] = 0;
+		nc = 1 + penetrating_nodes(d, s, a, b, cu + 1, cd + 1, NC - 1);
 		fc_vec3 ub[NC];
 		double db[NC];
 		int nb = penetrating_nodes(d, s, b, a, ub, db, NC);
 		for (int k = 0; k < nb; k++) {
 			fc_vec3 y = fc_v3_add(d->x[b], fc_quat_rotate(
 				d->q[b], shape_surface(sb, ub[k], NULL)));
+			cd[nc] = db[k];
 			cu[nc++] = fc_v3_normalize(
 				fc_quat_rotate_inv(d->q[a], fc_v3_sub(y, d->x[a])));
 		}
-	} else {
-		for (int k = 0; k < nold && nc < 2 * NC; k++)
-			cu[nc++] = old[k].uw;
 	}
+	if (full || nold == 0)
+		nc = thin_candidates(cu, cd, nc, sa->nn);
+	/* last step's maxima always: a contact lives as long as it overlaps,
+	 * even when no node happens to lie inside it */
+	for (int k = 0; k < nold && nc < 2 * NC; k++)
+		cu[nc++] = old[k].uw;
 	dem_zone z[2 * NC], m[DEM_MAX_ZONES];
 	for (int k = 0; k < nc; k++)
 		refine_pair(d, a, b, cu[k], &z[k]);
@@ -431,11 +482,15 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 		for (int k = 0; k < nold; k++)
 			have_hist |= old[k].side == 0;
 		fc_vec3 cu[NC];
+		double cdw[NC];
 		int nc = 0;
 		if (full || !have_hist) {
 			fc_vec3 mb = fc_quat_rotate_inv(d->q[a], fc_v3_scale(n, -1));
 			fc_mat3 R = fc_quat_to_mat3(d->q[a]);
-			double cd[NC];
+			double *cd = cdw;
+			/* the direction of the wall: ascent to the support point */
+			cu[nc] = mb;
+			cd[nc++] = 0;
 			for (int k = 0; k < sh->nn; k++) {
 				double pen = fc_v3_dot(sh->node[k], mb) - h;
 				if (pen <= 0)
@@ -458,11 +513,12 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 				if (nc < NC)
 					nc++;
 			}
-		} else {
-			for (int k = 0; k < nold && nc < NC; k++)
-				if (old[k].side == 0)
-					cu[nc++] = old[k].uw;
 		}
+		if (full || !have_hist)
+			nc = thin_candidates(cu, cdw, nc, sh->nn);
+		for (int k = 0; k < nold && nc < NC; k++)
+			if (old[k].side == 0)
+				cu[nc++] = old[k].uw;
 		for (int k = 0; k < nc; k++)
 			refine_wall(d, a, w, n, cu[k], &z[nz++]);
 		nm = weigh_maxima(d, a, w, wall_depth_fn, z, nz, m, DEM_MAX_ZONES);

@@ -173,7 +173,9 @@ static fc_status compute_forces(fc_dem *d)
 	for (int t = 0; t < d->nthreads; t++)
 		FC_TRY(fc_dem_scratch_reserve(&d->scr[t], nnmax));
 	int full = (d->steps % d->o.rescan) == 0;
-#pragma omp parallel for schedule(dynamic, 16)
+	/* threads pay off only with enough work: each parallel region costs a
+	 * barrier, and a busy machine makes barriers slow */
+#pragma omp parallel for schedule(dynamic, 16) if (nitem > 1024)
 	for (int it = 0; it < nitem; it++) {
 		int tid = 0;
 #ifdef FC_HAVE_OPENMP
@@ -307,7 +309,7 @@ fc_status fc_dem_step(fc_dem *d, int nsteps)
 	if (!d->forces_valid)
 		FC_TRY(compute_forces(d));
 	for (int s = 0; s < nsteps; s++) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (d->n > 2000)
 		for (int i = 0; i < d->n; i++) {
 			d->v[i] = fc_v3_axpy(d->v[i], h / d->m[i], d->f[i]);
 			d->L[i] = fc_v3_axpy(d->L[i], h, d->tq[i]);
@@ -317,7 +319,7 @@ fc_status fc_dem_step(fc_dem *d, int nsteps)
 		d->t += dt;
 		d->steps++;
 		FC_TRY(compute_forces(d));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (d->n > 2000)
 		for (int i = 0; i < d->n; i++) {
 			d->v[i] = fc_v3_axpy(d->v[i], h / d->m[i], d->f[i]);
 			d->L[i] = fc_v3_axpy(d->L[i], h, d->tq[i]);

@@ -204,3 +204,54 @@ fail:
 	fc_file_abort(&f);
 	return st;
 }
+
+static void vtk_arrays(FILE *o, const fc_vtk_array *a, int na, int n)
+{
+	for (int k = 0; k < na; k++) {
+		fprintf(o, "<DataArray type=\"Float64\" Name=\"%s\" "
+		           "NumberOfComponents=\"%d\" format=\"ascii\">\n",
+		        a[k].name, a[k].ncomp);
+		for (int i = 0; i < n * a[k].ncomp; i++)
+			fprintf(o, "%.9g%c", a[k].data[i], (i + 1) % 9 ? ' ' : '\n');
+		fprintf(o, "\n</DataArray>\n");
+	}
+}
+
+fc_status fc_vtp_write(const fc_mesh *m, const char *path,
+                       const fc_vtk_array *cell, int ncell,
+                       const fc_vtk_array *point, int npoint)
+{
+	fc_file f;
+	FC_TRY(fc_file_open(&f, path, 0));
+	FILE *o = f.fp;
+	fprintf(o, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" "
+	           "version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n"
+	           "<Piece NumberOfPoints=\"%d\" NumberOfPolys=\"%d\">\n",
+	        m->nv, m->nt);
+	fprintf(o, "<Points>\n<DataArray type=\"Float64\" "
+	           "NumberOfComponents=\"3\" format=\"ascii\">\n");
+	for (int i = 0; i < m->nv; i++)
+		fprintf(o, "%.9g %.9g %.9g\n", m->v[i].x, m->v[i].y, m->v[i].z);
+	fprintf(o, "</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int32\" "
+	           "Name=\"connectivity\" format=\"ascii\">\n");
+	for (int t = 0; t < m->nt; t++)
+		fprintf(o, "%d %d %d\n", m->t[3 * t], m->t[3 * t + 1], m->t[3 * t + 2]);
+	fprintf(o, "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" "
+	           "format=\"ascii\">\n");
+	for (int t = 0; t < m->nt; t++)
+		fprintf(o, "%d%c", 3 * (t + 1), (t + 1) % 16 ? ' ' : '\n');
+	fprintf(o, "\n</DataArray>\n</Polys>\n");
+	if (ncell) {
+		fprintf(o, "<CellData>\n");
+		vtk_arrays(o, cell, ncell, m->nt);
+		fprintf(o, "</CellData>\n");
+	}
+	if (npoint) {
+		fprintf(o, "<PointData>\n");
+		vtk_arrays(o, point, npoint, m->nv);
+		fprintf(o, "</PointData>\n");
+	}
+	fprintf(o, "</Piece>\n</PolyData>\n</VTKFile>\n");
+	FC_TRY(fc_file_commit(&f));
+	return FC_OK;
+}

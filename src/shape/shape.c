@@ -228,3 +228,11 @@ fc_status fc_shape_mesh(const fc_shape *s, int level, fc_mesh **out)
 	FC_TRY(st);
 	return FC_OK;
 }
+
+fc_status fc_shape_mesh_sphere(double r, int level, fc_mesh **out)
+{
+	FC_CHECK(r > 0, FC_ERR_ARG, "sphere radius %g must be positive", r);
+	FC_TRY(fc_icosphere(level, out));
+	fc_mesh_transform(*out, r, fc_quat_identity(), fc_v3(0, 0, 0));
+	return FC_OK;
+}
