@@ -380,7 +380,7 @@ FC_API fc_status fc_synth_train(const fc_synth_apple *p, const char *cultivar,
  */
 typedef struct fc_radial_lut {
 	int n;
-	float *val;   /* 6 (n+1)^2 nodes x 4 values (r, r_s, r_t, r_st) */
+	double *val;  /* 6 (n+1)^2 nodes x 4 values (r, r_s, r_t, r_st) */
 	double r_min, r_max;
 } fc_radial_lut;
 

@@ -82,6 +82,77 @@ static double pair_depth(const fc_dem *d, int S, int O, fc_vec3 u, fc_vec3 *x,
 	return -fc_dem_phi(d, O, *x, nO);
 }
 
+typedef double (*depth_fn)(const fc_dem *d, int a, int o, fc_vec3 u);
+
+static double pair_depth_fn(const fc_dem *d, int S, int O, fc_vec3 u)
+{
+	fc_vec3 x, n, ns;
+	return pair_depth(d, S, O, u, &x, &n, &ns);
+}
+
+/* Newton ascent of a depth function D(u) on the unit sphere, from u: the
+ * gradient and Hessian by central differences in a tangent basis (step
+ * 1e-3 rad; the radial functions are smooth, in double precision), a
+ * gradient step where the Hessian is not negative definite, steps capped
+ * at 0.05 rad and kept only if they go deeper. The common-normal iteration
+ * crawls along the ridge of an elongated overlap; this finishes the job. */
+static fc_vec3 polish(const fc_dem *d, int a, int o, depth_fn f, fc_vec3 u)
+{
+	const double h = 1e-3;
+	double D0 = f(d, a, o, u);
+	for (int it = 0; it < 6; it++) {
+		fc_vec3 t1 = fc_v3_normalize(fc_v3_cross(
+			u, fabs(u.x) < 0.9 ? fc_v3(1, 0, 0) : fc_v3(0, 1, 0)));
+		fc_vec3 t2 = fc_v3_cross(u, t1);
+#define AT(p, q)                                                          \
+	f(d, a, o,                                                        \
+	  fc_v3_normalize(fc_v3_add(u, fc_v3_add(fc_v3_scale(t1, (p) * h), \
+	                                         fc_v3_scale(t2, (q) * h)))))
+		double dp0 = AT(1, 0), dm0 = AT(-1, 0), d0p = AT(0, 1), d0m = AT(0, -1);
+		double dpp = AT(1, 1), dpm = AT(1, -1), dmp = AT(-1, 1), dmm = AT(-1, -1);
+#undef AT
+		double g1 = (dp0 - dm0) / (2 * h), g2 = (d0p - d0m) / (2 * h);
+		double h11 = (dp0 - 2 * D0 + dm0) / (h * h);
+		double h22 = (d0p - 2 * D0 + d0m) / (h * h);
+		double h12 = (dpp - dpm - dmp + dmm) / (4 * h * h);
+		double det = h11 * h22 - h12 * h12, s1, s2;
+		if (h11 < 0 && det > 0) {
+			s1 = -(h22 * g1 - h12 * g2) / det;
+			s2 = -(-h12 * g1 + h11 * g2) / det;
+		} else {
+			double gn = hypot(g1, g2);
+			if (!(gn > 0))
+				break;
+			s1 = 0.01 * g1 / gn;
+			s2 = 0.01 * g2 / gn;
+		}
+		double sl = hypot(s1, s2);
+		if (sl > 0.05) {
+			s1 *= 0.05 / sl;
+			s2 *= 0.05 / sl;
+			sl = 0.05;
+		}
+		int moved = 0;
+		for (int tr = 0; tr < 4 && !moved; tr++) {
+			fc_vec3 u1 = fc_v3_normalize(fc_v3_add(
+				u, fc_v3_add(fc_v3_scale(t1, s1), fc_v3_scale(t2, s2))));
+			double D1 = f(d, a, o, u1);
+			if (D1 > D0) {
+				u = u1;
+				D0 = D1;
+				moved = 1;
+			} else {
+				s1 *= 0.25;
+				s2 *= 0.25;
+				sl *= 0.25;
+			}
+		}
+		if (!moved || sl < DEM_REFINE_TOL)
+			break;
+	}
+	return u;
+}
+
 /* Ascend to a local deepest point of S's surface inside O from direction
  * u, along the common normal (docs/contact-method.md 2.2 step 6), to
  * convergence: a step is kept only if it goes deeper, else halved. */
@@ -108,6 +179,18 @@ static void refine_pair(const fc_dem *d, int S, int O, fc_vec3 u,
 		} else {
 			w *= 0.5;
 		}
+	}
+	if (dep > 0) {
+		u = polish(d, S, O, pair_depth_fn, u);
+		dep = pair_depth(d, S, O, u, &x, &nO, &ns);
+	}
+	/* one projection step onto O's surface: the first-order distance and
+	 * the radial normal become those of the foot point (second order) */
+	if (dep > 0) {
+		fc_vec3 n1;
+		double phi1 = fc_dem_phi(d, O, fc_v3_axpy(x, dep, nO), &n1);
+		dep -= phi1;
+		nO = n1;
 	}
 	z->side = 0;
 	z->uw = u;
@@ -200,13 +283,6 @@ static fc_vec3 nlerp(fc_vec3 a, fc_vec3 b, double t)
 	return fc_v3_normalize(fc_v3_add(fc_v3_scale(a, 1 - t), fc_v3_scale(b, t)));
 }
 
-typedef double (*depth_fn)(const fc_dem *d, int a, int o, fc_vec3 u);
-
-static double pair_depth_fn(const fc_dem *d, int S, int O, fc_vec3 u)
-{
-	fc_vec3 x, n, ns;
-	return pair_depth(d, S, O, u, &x, &n, &ns);
-}
 
 /* Local maxima of the depth as contacts: distinct refined maxima (closer
  * than DEM_SAME_MAX are one), each weighted by its prominence over the

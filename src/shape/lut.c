@@ -83,12 +83,12 @@ fc_status fc_radial_lut_create(int n, fc_radial_fn fn, void *user,
 					            (12 * h);
 				double rst = (-ds[4] + 8 * ds[3] - 8 * ds[1] + ds[0]) /
 				             (12 * h);
-				float *v = l->val +
+				double *v = l->val +
 				           (((size_t)f * (n + 1) + j) * (n + 1) + i) * 4;
-				v[0] = (float)RAW(i, j);
-				v[1] = (float)rs;
-				v[2] = (float)rt;
-				v[3] = (float)rst;
+				v[0] = RAW(i, j);
+				v[1] = rs;
+				v[2] = rt;
+				v[3] = rst;
 				rmin = fmin(rmin, RAW(i, j));
 				rmax = fmax(rmax, RAW(i, j));
 			}
@@ -186,7 +186,7 @@ double fc_radial_lut_eval(const fc_radial_lut *l, fc_vec3 x, fc_vec3 *grad)
 	double r = 0, rs = 0, rt = 0;
 	for (int dj = 0; dj < 2; dj++)
 		for (int di = 0; di < 2; di++) {
-			const float *v =
+			const double *v =
 				l->val +
 				(((size_t)f * (n + 1) + j + dj) * (n + 1) + i + di) * 4;
 			double v0 = v[0], v1 = v[1], v2 = v[2], v3 = v[3];
