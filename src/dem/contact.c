@@ -163,11 +163,14 @@ static void refine_pair(const fc_dem *d, int S, int O, fc_vec3 u,
 	fc_vec3 x, nO, ns;
 	double dep = pair_depth(d, S, O, u, &x, &nO, &ns);
 	double w = so->r_eq / (ss->r_eq + so->r_eq);
+	int converged = 0;
 	for (int it = 0; it < DEM_REFINE_MAX && w > 1e-3; it++) {
 		fc_vec3 target = fc_quat_rotate_inv(d->q[S], fc_v3_scale(nO, -1));
 		fc_vec3 step = fc_v3_scale(fc_v3_sub(target, ns), w);
-		if (fc_v3_norm2(step) < DEM_REFINE_TOL * DEM_REFINE_TOL)
+		if (fc_v3_norm2(step) < DEM_REFINE_TOL * DEM_REFINE_TOL) {
+			converged = 1;
 			break;
+		}
 		fc_vec3 u1 = fc_v3_normalize(fc_v3_add(u, step)), x1, n1, ns1;
 		double d1 = pair_depth(d, S, O, u1, &x1, &n1, &ns1);
 		if (d1 > dep) {
@@ -180,7 +183,9 @@ static void refine_pair(const fc_dem *d, int S, int O, fc_vec3 u,
 			w *= 0.5;
 		}
 	}
-	if (dep > 0) {
+	/* the common normal found: a local deepest point; otherwise the
+	 * iteration stalled (on a ridge), and Newton finishes */
+	if (dep > 0 && !converged) {
 		u = polish(d, S, O, pair_depth_fn, u);
 		dep = pair_depth(d, S, O, u, &x, &nO, &ns);
 	}
