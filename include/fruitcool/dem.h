@@ -83,6 +83,7 @@ typedef struct fc_dem_opts {
 	double gap;           /* clearance of the insertion lattice [m] */
 	double lid_speed;     /* [m s^-1] */
 	int rescan;           /* full node scan every this many steps */
+	double settle_damping; /* Cundall local damping of the settling phase */
 } fc_dem_opts;
 
 /** Options from a case file's [packing] section. */
@@ -171,6 +172,15 @@ FC_API const fc_dem_contact *fc_dem_contacts(const fc_dem *d, int *n);
 FC_API int fc_dem_pair_geometry(fc_dem *d, int a, int b, double *depth,
                                 fc_vec3 *n, fc_vec3 *x);
 
+/**
+ * Local (Cundall) damping from now on: each component of the force and
+ * torque on a body is reduced by `lambda` times its magnitude against the
+ * body's motion (0 turns it off). A numerical device of quasi-static
+ * settling: it acts only on net forces, so it leaves static equilibria
+ * alone and stills the small residual motions of a settled pack.
+ */
+FC_API void fc_dem_set_damping(fc_dem *d, double lambda);
+
 /** The lid: present at height z (inner face) or absent (z = +inf). */
 FC_API void fc_dem_set_lid(fc_dem *d, double z);
 
@@ -197,6 +207,13 @@ typedef struct fc_fill_stats {
  */
 FC_API fc_status fc_dem_fill(fc_dem *d, const fc_fill_opts *o,
                              fc_fill_stats *st);
+
+/**
+ * Only the placement of fc_dem_fill: `count` bodies drawn from the
+ * templates on the jittered lattice above the box, at rest (to export the
+ * same job to another DEM code).
+ */
+FC_API fc_status fc_dem_place(fc_dem *d, const fc_fill_opts *o);
 
 /** Run until settled (or t_max); *settled tells which. */
 FC_API fc_status fc_dem_settle(fc_dem *d, int *settled);

@@ -289,12 +289,17 @@ static fc_vec3 nlerp(fc_vec3 a, fc_vec3 b, double t)
 }
 
 
-/* Local maxima of the depth as contacts: distinct refined maxima (closer
- * than DEM_SAME_MAX are one), each weighted by its prominence over the
- * saddle that joins it to a deeper one, min over the path between them.
- * Maxima born or merging at a saddle enter and leave with weight 0, and two
- * bumps keep their own contacts when the region between them starts to
- * penetrate: the total force is continuous in the motion. */
+/* Local maxima of the depth as contacts. Distinct refined maxima (closer
+ * than DEM_SAME_MAX are one) are weighted so that the total contact force
+ * is continuous in the motion:
+ * - a maximum joined to a deeper one by a high saddle (small prominence,
+ *   min of the depth along the path between them) is the same contact seen
+ *   twice: its weight goes smoothly to 0 as the prominence vanishes, which
+ *   is how maxima are born and die; two bumps keep their own contacts when
+ *   the region between them starts to penetrate;
+ * - two such maxima of nearly equal depth (within DEM_TIE of it) share the
+ *   weight evenly, so that when their order flips the contact does not jump
+ *   from one to the other. */
 static int weigh_maxima(const fc_dem *d, int S, int O, depth_fn f, dem_zone *z,
                         int nz, dem_zone *out, int maxz)
 {
@@ -309,24 +314,31 @@ static int weigh_maxima(const fc_dem *d, int S, int O, depth_fn f, dem_zone *z,
 		dem_zone c = z[best];
 		z[best].depth = -1;
 		int dup = 0;
-		double w = 1;
-		for (int k = 0; k < nout && !dup; k++) {
-			if (fc_v3_norm2(fc_v3_sub(c.x, out[k].x)) <
-			    DEM_SAME_MAX * DEM_SAME_MAX) {
-				dup = 1;
-				break;
-			}
-			double sad = c.depth;
-			for (int j = 1; j < 8; j++)
-				sad = fmin(sad, f(d, S, O, nlerp(c.uw, out[k].uw, j / 8.0)));
-			w *= smooth01((c.depth - fmax(sad, 0.0)) / (0.5 * c.depth));
-		}
-		if (dup || w < 1e-3)
+		for (int k = 0; k < nout && !dup; k++)
+			dup = fc_v3_norm2(fc_v3_sub(c.x, out[k].x)) <
+			      DEM_SAME_MAX * DEM_SAME_MAX;
+		if (dup)
 			continue;
-		c.w = w;
+		c.w = 1;
 		out[nout++] = c;
 	}
-	return nout;
+	/* out[] is sorted deepest first */
+	for (int j = 1; j < nout; j++)
+		for (int i = 0; i < j; i++) {
+			double dj = out[j].depth, di = out[i].depth, sad = dj;
+			for (int k = 1; k < 8; k++)
+				sad = fmin(sad, f(d, S, O, nlerp(out[i].uw, out[j].uw,
+				                                 k / 8.0)));
+			double same = 1 - smooth01((dj - fmax(sad, 0.0)) / (0.5 * dj));
+			double tie = 1 - smooth01((di - dj) / (DEM_TIE * di));
+			out[j].w *= (1 - same) + same * 0.5 * tie;
+			out[i].w *= (1 - same) + same * (1 - 0.5 * tie);
+		}
+	int m = 0;
+	for (int k = 0; k < nout; k++)
+		if (out[k].w > 1e-3)
+			out[m++] = out[k];
+	return m;
 }
 
 /* History: the nearest old contact within tol gives its springs. */

@@ -63,6 +63,7 @@ fc_status fc_dem_opts_from_params(const fc_params *p, fc_dem_opts *o)
 	o->gap = k->gap;
 	o->lid_speed = k->lid_speed;
 	o->rescan = (int)k->rescan;
+	o->settle_damping = k->settle_damping;
 	FC_TRY(fc_dem_material_check(&o->mat));
 	return FC_OK;
 }
@@ -450,6 +451,12 @@ double fc_dem_time(const fc_dem *d, long *steps)
 void fc_dem_set_gravity(fc_dem *d, double g)
 {
 	d->g = g;
+	d->forces_valid = 0;
+}
+
+void fc_dem_set_damping(fc_dem *d, double lambda)
+{
+	d->damping = lambda;
 	d->forces_valid = 0;
 }
 

@@ -8,8 +8,9 @@
 #define DEM_MAX_ZONES 8    /* contact zones per pair and direction */
 #define DEM_REFINE_MAX 20  /* refinement steps of a contact point */
 #define DEM_REFINE_TOL 1e-6 /* converged when a step turns u less [rad] */
-#define DEM_HIST_TOL 0.003 /* a contact moves less than this per step [m] */
+#define DEM_HIST_TOL 1e-3  /* a contact moves less than this per step [m] */
 #define DEM_SAME_MAX 2e-4  /* refined maxima closer than this are one [m] */
+#define DEM_TIE 0.05       /* maxima this close in relative depth share weight */
 
 /* A body template: a database shape or a sphere, in its principal frame
  * about its centroid. */
@@ -65,6 +66,7 @@ struct fc_dem {
 	fc_package *pkg;
 	double g;
 	double lid_z;         /* inner face of the lid, +inf when absent */
+	double damping;       /* local damping in force (0: off) */
 	double dt, dt_r, dt_h;
 	double t;
 	long steps;

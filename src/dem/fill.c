@@ -61,6 +61,16 @@ fc_status fc_dem_settle(fc_dem *d, int *settled)
 
 /* Lattice sites above the box: x, y inside the inner footprint, z from the
  * top of the walls upwards. */
+static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top);
+
+fc_status fc_dem_place(fc_dem *d, const fc_fill_opts *o)
+{
+	double z;
+	FC_CHECK(o->count >= 1, FC_ERR_ARG, "count must be at least 1");
+	FC_CHECK(d->nshape >= 1, FC_ERR_ARG, "no shapes to place");
+	return place(d, o, &z);
+}
+
 static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top)
 {
 	fc_vec3 lo, hi;
@@ -145,9 +155,21 @@ fc_status fc_dem_fill(fc_dem *d, const fc_fill_opts *o, fc_fill_stats *st)
 	double t_fall = sqrt(2 * (ztop - lo.z) / d->g);
 	double tmin = d->o.t_min;
 	d->o.t_min = fmax(tmin, t_fall);
+	/* the fall and the first impacts undamped; then the settling aid */
 	int settled = 0;
-	fc_status s = run_until_settled(d, d->t, "packing", &settled);
+	double t_free = d->o.t_min, tcap = d->o.t_max;
+	fc_status s = FC_OK;
+	if (d->o.settle_damping > 0) {
+		d->o.t_max = fmin(tcap, t_free);
+		s = run_until_settled(d, d->t, "packing", &settled);
+		d->o.t_max = tcap - d->t;
+		fc_dem_set_damping(d, d->o.settle_damping);
+		d->o.t_min = 0;
+	}
+	if (s == FC_OK && !settled)
+		s = run_until_settled(d, d->t, "settling", &settled);
 	d->o.t_min = tmin;
+	d->o.t_max = tcap;
 	FC_TRY(s);
 	if (settled && o->lid) {
 		double zl = d->pkg->hi.z - d->pkg->board;

@@ -240,6 +240,20 @@ static fc_status compute_forces(fc_dem *d)
 				d->tq[b] = fc_v3_axpy(d->tq[b], -c->w, mroll);
 			}
 		}
+	if (d->damping > 0) {
+		/* Cundall local damping: each component reduced against the
+		 * motion by a fraction of its magnitude */
+		const double lam = d->damping;
+		for (int i = 0; i < d->n; i++) {
+			fc_vec3 w = fc_dem_omega(d, i);
+			for (int k = 0; k < 3; k++) {
+				double f = fc_v3_get(d->f[i], k), v = fc_v3_get(d->v[i], k);
+				double t = fc_v3_get(d->tq[i], k), o = fc_v3_get(w, k);
+				fc_v3_set(&d->f[i], k, f - lam * fabs(f) * (v > 0 ? 1 : (v < 0 ? -1 : 0)));
+				fc_v3_set(&d->tq[i], k, t - lam * fabs(t) * (o > 0 ? 1 : (o < 0 ? -1 : 0)));
+			}
+		}
+	}
 	d->nc = m;
 	qsort(d->c, (size_t)m, sizeof *d->c, cmp_contact);
 	d->nout = m;
