@@ -322,18 +322,33 @@ static int weigh_maxima(const fc_dem *d, int S, int O, depth_fn f, dem_zone *z,
 		c.w = 1;
 		out[nout++] = c;
 	}
-	/* out[] is sorted deepest first */
-	for (int j = 1; j < nout; j++)
+	/* out[] is sorted deepest first. Affinity s_jk in [0, 1]: 1 when the
+	 * saddle between j and k is as deep as the shallower of them (one
+	 * contact), 0 when it is below half of it (two). Weight
+	 * w_j = 1 / (1 + sum_k s_jk exp((d_k - d_j) / (DEM_TIE d))): a tight
+	 * cluster of n equal maxima shares 1/n each, a deeper member takes it
+	 * all, separate contacts keep 1, all continuously. */
+	double aff[DEM_MAX_ZONES][DEM_MAX_ZONES];
+	for (int j = 0; j < nout; j++)
 		for (int i = 0; i < j; i++) {
-			double dj = out[j].depth, di = out[i].depth, sad = dj;
+			double dj = out[j].depth, sad = dj;
 			for (int k = 1; k < 8; k++)
 				sad = fmin(sad, f(d, S, O, nlerp(out[i].uw, out[j].uw,
 				                                 k / 8.0)));
-			double same = 1 - smooth01((dj - fmax(sad, 0.0)) / (0.5 * dj));
-			double tie = 1 - smooth01((di - dj) / (DEM_TIE * di));
-			out[j].w *= (1 - same) + same * 0.5 * tie;
-			out[i].w *= (1 - same) + same * (1 - 0.5 * tie);
+			aff[i][j] = aff[j][i] =
+				1 - smooth01((dj - fmax(sad, 0.0)) / (0.5 * dj));
 		}
+	for (int j = 0; j < nout; j++) {
+		double den = 1;
+		for (int k = 0; k < nout; k++) {
+			if (k == j || !(aff[j][k] > 0))
+				continue;
+			double dm = fmax(out[j].depth, out[k].depth);
+			den += aff[j][k] *
+			       exp(fmin(50.0, (out[k].depth - out[j].depth) / (DEM_TIE * dm)));
+		}
+		out[j].w = 1.0 / den;
+	}
 	int m = 0;
 	for (int k = 0; k < nout; k++)
 		if (out[k].w > 1e-3)
@@ -720,11 +735,11 @@ void fc_dem_contact_force(fc_dem *d, dem_contact *c)
 	fc_vec3 mr = fc_v3(0, 0, 0);
 	c->md = fc_v3(0, 0, 0);
 	if (mt->mu_roll > 0) {
+		/* rolling and twisting (about n) alike: a point contact resists
+		 * neither, a real one both (LIGGGHTS' torsionTorque on) */
 		fc_vec3 wr = fc_v3_sub(wa, wb);
-		wr = fc_v3_axpy(wr, -fc_v3_dot(wr, n), n);
 		double kr = 2.25 * mt->mu_roll * mt->mu_roll * Rs * Rs * kn;
-		mr = fc_v3_axpy(c->mr, -fc_v3_dot(c->mr, n), n);
-		mr = fc_v3_axpy(mr, -kr * d->dt, wr);
+		mr = fc_v3_axpy(c->mr, -kr * d->dt, wr);
 		double mmax = mt->mu_roll * Rs * Fn, ml = fc_v3_norm(mr);
 		if (ml > mmax) {
 			mr = fc_v3_scale(mr, mmax / ml);

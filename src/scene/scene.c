@@ -260,7 +260,10 @@ fc_status fc_scene_read(const char *path, fc_scene **out)
 			}
 			b.radius = v[0];
 			b.c = fc_v3(v[1], v[2], v[3]);
-			b.q = fc_quat_normalize((fc_quat){v[4], v[5], v[6], v[7]});
+			/* written unit quaternions read back bit for bit */
+			b.q = (fc_quat){v[4], v[5], v[6], v[7]};
+			if (fabs(qn - 1) > 1e-14)
+				b.q = fc_quat_normalize(b.q);
 			s->body[s->n++] = b;
 		} else if (!strcmp(key, "end")) {
 			ended = 1;
