@@ -1,7 +1,9 @@
 /* Benchmark: DEM packing of Braeburn apples (targets on 2 cores: the
  * 55-apple Supervent pack settled in under 10 s, the 2000-apple bin in
- * under 120 s). Prints TSV: case n threads wall_s steps sim_s us_per_body_step
- * settled. usage: bench_dem [WORKDIR] [--bin] */
+ * under 120 s). Prints TSV: case n threads wall_s steps sim_s
+ * us_per_body_step settled templates_s.
+ * usage: bench_dem [WORKDIR] [supervent55] [supervent55_lid] [bin2000]
+ * (default: the two Supervent cases) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,11 +53,13 @@ static int pack(const fc_shape_db *db, const char *preset, int count, int lid,
 
 int main(int argc, char **argv)
 {
-	const char *dir = argc > 1 && argv[1][0] != '-' ? argv[1] : "bench-dem";
-	int bin = 0;
-	for (int i = 1; i < argc; i++)
-		bin |= !strcmp(argv[i], "--bin");
-	fc_log_set_level(FC_LOG_WARN);
+	const char *dir = argc > 1 ? argv[1] : "bench-dem";
+	int sv = argc <= 2, svl = argc <= 2, bin = 0;
+	for (int i = 2; i < argc; i++) {
+		sv |= !strcmp(argv[i], "supervent55");
+		svl |= !strcmp(argv[i], "supervent55_lid");
+		bin |= !strcmp(argv[i], "bin2000");
+	}
 	fc_shape_model *m;
 	if (fc_shape_model_load("braeburn", &m) != FC_OK) {
 		fprintf(stderr, "%s\n", fc_error_message());
@@ -70,8 +74,11 @@ int main(int argc, char **argv)
 	}
 	printf("case\tn\tthreads\twall_s\tsteps\tsim_s\tus_per_body_step\tsettled"
 	       "\ttemplates_s\n");
-	int rc = pack(db, "supervent", 55, 0, "supervent55");
-	rc |= pack(db, "supervent", 55, 1, "supervent55_lid");
+	int rc = 0;
+	if (sv)
+		rc |= pack(db, "supervent", 55, 0, "supervent55");
+	if (svl)
+		rc |= pack(db, "supervent", 55, 1, "supervent55_lid");
 	if (bin)
 		rc |= pack(db, "bin", 2000, 0, "bin2000");
 	fc_shape_db_destroy(&db);

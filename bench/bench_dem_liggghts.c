@@ -2,7 +2,7 @@
  *
  *   bench_dem_liggghts gen SEED DIR     write DIR/spheres.txt (id d x y z),
  *                                       DIR/data.liggghts, DIR/in.liggghts
- *   bench_dem_liggghts run DIR          settle DIR/spheres.txt with fruitcool
+ *   bench_dem_liggghts run DIR SEED     settle DIR/spheres.txt with fruitcool
  *   bench_dem_liggghts analyse FILE     the packing statistics of a final
  *                                       sphere list (from LIGGGHTS)
  *
@@ -212,7 +212,7 @@ int main(int argc, char **argv)
 	fc_log_set_level(FC_LOG_WARN);
 	if (argc == 4 && !strcmp(argv[1], "gen"))
 		return gen(atol(argv[2]), argv[3]);
-	if (argc == 3 && !strcmp(argv[1], "run")) {
+	if (argc == 4 && !strcmp(argv[1], "run")) {
 		char path[4096];
 		snprintf(path, sizeof path, "%s/spheres.txt", argv[2]);
 		fc_dem *d;
@@ -226,7 +226,7 @@ int main(int argc, char **argv)
 			return die();
 		long steps;
 		double sim = fc_dem_time(d, &steps);
-		report("fruitcool", argv[2], d, fc_time_now() - t0, steps, sim);
+		report("fruitcool", argv[3], d, fc_time_now() - t0, steps, sim);
 		fc_dem_destroy(&d);
 		return settled ? 0 : 2;
 	}
@@ -241,7 +241,7 @@ int main(int argc, char **argv)
 		fc_dem_destroy(&d);
 		return 0;
 	}
-	fprintf(stderr, "usage: bench_dem_liggghts gen SEED DIR | run DIR | "
+	fprintf(stderr, "usage: bench_dem_liggghts gen SEED DIR | run DIR SEED | "
 	                "analyse FILE TAG WALL_S STEPS SIM_S\n");
 	return 2;
 }

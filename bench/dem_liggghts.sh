@@ -26,7 +26,7 @@ printf "code\tseed\tn\twall_s\tsteps\tsim_s\tfill_mean_m\tsolid_fill\tus_per_par
 for s in $seeds; do
 	dir="$work/seed$s"
 	"$tool" gen "$s" "$dir"
-	"$tool" run "$dir" | tee -a "$out"
+	"$tool" run "$dir" "$s" | tee -a "$out"
 	( cd "$dir"
 	  t0=$(date +%s.%N)
 	  $mpirun liggghts -in in.liggghts -log log.liggghts > out.txt 2>&1 ||

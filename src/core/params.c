@@ -402,8 +402,10 @@ void fc_params_help(FILE *f, int markdown)
 	for (int i = 0; i < NTABLE; i++) {
 		const fc_param_info *in = &table[i];
 		char range[64] = "";
-		if (in->type == FC_PT_real || in->type == FC_PT_int)
-			snprintf(range, sizeof range, "%g .. %g", in->lo,
+		if (in->type == FC_PT_real)
+			snprintf(range, sizeof range, "%g .. %g", in->lo, in->hi);
+		else if (in->type == FC_PT_int)
+			snprintf(range, sizeof range, "%.0f .. %.0f", in->lo,
 			         in->hi);
 		if (markdown) {
 			fprintf(f, "| `%s.%s` | %s | `%s` | %s | %s | %s |\n",

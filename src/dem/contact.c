@@ -413,6 +413,39 @@ static int thin_candidates(fc_vec3 *u, double *dep, int n, int nn)
 	return m;
 }
 
+/* A pair or body-wall item that does not touch keeps a "gap" record: a
+ * lower bound on the clearance between the surfaces. Each step the bound
+ * shrinks by how far the surfaces could have moved; only when it reaches
+ * zero is the geometry computed again. */
+#define GAP_SIDE 3
+
+static int gap_record(dem_contact *out, double gap)
+{
+	memset(out, 0, sizeof *out);
+	out->side = GAP_SIDE;
+	out->depth = -gap;
+	out->w = 0;
+	return 1;
+}
+
+static double surface_motion(const fc_dem *d, int i)
+{
+	return (fc_v3_norm(d->v[i]) +
+	        fc_v3_norm(fc_dem_omega(d, i)) * d->shape[d->sh[i]].r_max) * d->dt;
+}
+
+/* The clearance bound left from the last step, or -1 when the items must
+ * be computed (no record, or the bound is used up). */
+static double gap_left(const fc_dem *d, int a, int b, const dem_contact *old,
+                       int nold)
+{
+	if (nold != 1 || old[0].side != GAP_SIDE)
+		return -1;
+	double g = -old[0].depth - surface_motion(d, a) -
+	           (b >= 0 ? surface_motion(d, b) : 0);
+	return g > 0 ? g : -1;
+}
+
 int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
                          const dem_contact *old, int nold, int full,
                          dem_contact *out)
@@ -433,13 +466,17 @@ int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
 		inherit(out, old, nold, tol);
 		return 1;
 	}
+	double g = gap_left(d, a, b, old, nold);
+	if (g > 0)
+		return gap_record(out, g);
+	int hist = nold > 0 && old[0].side != GAP_SIDE;
 	/* candidates on a's surface: a's nodes inside b, b's nodes inside a
 	 * (seen from a's centre), or last step's maxima */
 	enum { NC = 3 * DEM_MAX_ZONES };
 	fc_vec3 cu[2 * NC];
 	double cd[2 * NC];
 	int nc = 0;
-	if (full || nold == 0) {
+	if (full || !hist) {
 		/* the line of centres: an ascent from it finds the contact of
 		 * convex-ish bodies even while the overlap is smaller than the
 		 * node spacing */
@@ -458,16 +495,23 @@ int fc_dem_pair_contacts(fc_dem *d, dem_scratch *s, int a, int b,
 				fc_quat_rotate_inv(d->q[a], fc_v3_sub(y, d->x[a])));
 		}
 	}
-	if (full || nold == 0)
+	if (full || !hist)
 		nc = thin_candidates(cu, cd, nc, sa->nn);
 	/* last step's maxima always: a contact lives as long as it overlaps,
 	 * even when no node happens to lie inside it */
-	for (int k = 0; k < nold && nc < 2 * NC; k++)
+	for (int k = 0; hist && k < nold && nc < 2 * NC; k++)
 		cu[nc++] = old[k].uw;
 	dem_zone z[2 * NC], m[DEM_MAX_ZONES];
-	for (int k = 0; k < nc; k++)
+	double deepest = -INFINITY;
+	for (int k = 0; k < nc; k++) {
 		refine_pair(d, a, b, cu[k], &z[k]);
+		deepest = fmax(deepest, z[k].depth);
+	}
 	int nm = weigh_maxima(d, a, b, pair_depth_fn, z, nc, m, DEM_MAX_ZONES);
+	/* apart: the first-order distance of the closest approach, halved
+	 * for safety, bounds the clearance */
+	if (nm == 0 && deepest < 0 && isfinite(deepest))
+		return gap_record(out, -0.5 * deepest);
 	for (int i = 0; i < nm; i++) {
 		zone_to_contact(&m[i], &out[i]);
 		inherit(&out[i], old, nold, tol);
@@ -484,6 +528,8 @@ int fc_dem_pair_geometry(fc_dem *d, int a, int b, double *depth, fc_vec3 *n,
 		return -1;
 	int k = fc_dem_pair_contacts(d, &d->scr[0], a, b, NULL, 0, 1, c);
 	*depth = 0;
+	if (k == 1 && c[0].side == GAP_SIDE)
+		return 0;
 	for (int i = 0; i < k; i++)
 		if (c[i].depth > *depth) {
 			*depth = c[i].depth;
@@ -571,6 +617,11 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 	if (h > sh->r_max)
 		return 0;
 	const double tol = DEM_HIST_TOL;
+	/* the lid moves: no clearance bounds for it */
+	double g = w == FC_WALL_LID ? -1 : gap_left(d, a, -1, old, nold);
+	if (g > 0)
+		return gap_record(out, g);
+	double clear = h - sh->r_max; /* < 0 here: the plane is within reach */
 	enum { NC = 3 * DEM_MAX_ZONES };
 	dem_zone z[NC + DEM_MAX_ZONES], m[DEM_MAX_ZONES];
 	int nz = 0, nm = 0;
@@ -589,6 +640,7 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 		int have_hist = 0;
 		for (int k = 0; k < nold; k++)
 			have_hist |= old[k].side == 0;
+		clear = INFINITY;
 		fc_vec3 cu[NC];
 		double cdw[NC];
 		int nc = 0;
@@ -627,8 +679,10 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 		for (int k = 0; k < nold && nc < NC; k++)
 			if (old[k].side == 0)
 				cu[nc++] = old[k].uw;
-		for (int k = 0; k < nc; k++)
+		for (int k = 0; k < nc; k++) {
 			refine_wall(d, a, w, n, cu[k], &z[nz++]);
+			clear = fmin(clear, -z[nz - 1].depth);
+		}
 		nm = weigh_maxima(d, a, w, wall_depth_fn, z, nz, m, DEM_MAX_ZONES);
 	}
 	/* hole rims: sharp edges sampled as points, tested against the fruit;
@@ -638,12 +692,17 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 		int nr = d->nrim[w], cur = -1, last = -2;
 		double r2 = sh->r_max * sh->r_max;
 		for (int i = 0; i < nr; i++) {
-			if (fc_v3_norm2(fc_v3_sub(rp[i], d->x[a])) > r2)
+			double q2 = fc_v3_norm2(fc_v3_sub(rp[i], d->x[a]));
+			if (q2 > r2) {
+				clear = fmin(clear, sqrt(q2) - sh->r_max);
 				continue;
+			}
 			fc_vec3 na;
 			double phi = fc_dem_phi(d, a, rp[i], &na);
-			if (phi >= 0)
+			if (phi >= 0) {
+				clear = fmin(clear, 0.5 * phi);
 				continue;
+			}
 			int same = cur >= 0 && d->rim_loop[w][i] == d->rim_loop[w][last] &&
 			           i - last <= 3;
 			if (!same) {
@@ -662,6 +721,12 @@ int fc_dem_wall_contacts(fc_dem *d, dem_scratch *s, int a, int w,
 				m[cur].w = 1;
 			}
 		}
+	}
+	if (nm == 0) {
+		/* spheres and the lid: no record; otherwise the clearance */
+		if (!sh->sphere && w != FC_WALL_LID && clear > 0 && isfinite(clear))
+			return gap_record(out, 0.9 * clear);
+		return 0;
 	}
 	for (int i = 0; i < nm; i++) {
 		zone_to_contact(&m[i], &out[i]);

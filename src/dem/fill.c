@@ -24,7 +24,8 @@ static fc_status run_until_settled(fc_dem *d, double t_begin, const char *label,
 	fc_progress pr;
 	fc_progress_begin(&pr, label, d->o.t_max, "s simulated");
 	while (d->t < t_end) {
-		FC_TRY(fc_dem_step(d, chunk));
+		int left = (int)ceil((t_end - d->t) / d->dt - 1e-9);
+		FC_TRY(fc_dem_step(d, chunk < left ? chunk : (left > 0 ? left : 1)));
 		if (fc_interrupt_requested()) {
 			fc_progress_end(&pr, "interrupted");
 			return FC_FAIL(FC_ERR_INTERRUPTED,
@@ -59,19 +60,15 @@ fc_status fc_dem_settle(fc_dem *d, int *settled)
 	return FC_OK;
 }
 
-/* Lattice sites above the box: x, y inside the inner footprint, z from the
- * top of the walls upwards. */
-static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top);
+/* The insertion lattice: x, y inside the inner footprint, layers of
+ * nx * ny sites a spacing s apart, with a jitter of half the clearance. */
+typedef struct lattice {
+	double ox, oy, s, rmax, jit;
+	int nx, ny;
+	fc_rng g;
+} lattice;
 
-fc_status fc_dem_place(fc_dem *d, const fc_fill_opts *o)
-{
-	double z;
-	FC_CHECK(o->count >= 1, FC_ERR_ARG, "count must be at least 1");
-	FC_CHECK(d->nshape >= 1, FC_ERR_ARG, "no shapes to place");
-	return place(d, o, &z);
-}
-
-static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top)
+static fc_status lattice_setup(fc_dem *d, const fc_fill_opts *o, lattice *L)
 {
 	fc_vec3 lo, hi;
 	fc_package_inner(d->pkg, &lo, &hi);
@@ -87,30 +84,98 @@ static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top)
 	         "would fit",
 	         o->count, 1e3 * o->count * vol, 1e3 * vin,
 	         (int)(0.64 * vin / vol));
-	double s = 2 * rmax + d->o.gap;
-	int nx = (int)((hi.x - lo.x) / s), ny = (int)((hi.y - lo.y) / s);
-	FC_CHECK(nx >= 1 && ny >= 1, FC_ERR_ARG,
+	L->rmax = rmax;
+	L->s = 2 * rmax + d->o.gap;
+	L->nx = (int)((hi.x - lo.x) / L->s);
+	L->ny = (int)((hi.y - lo.y) / L->s);
+	FC_CHECK(L->nx >= 1 && L->ny >= 1, FC_ERR_ARG,
 	         "the fruit (up to %.0f mm across) do not fit the package's "
 	         "inner footprint %.0f x %.0f mm",
 	         2e3 * rmax, 1e3 * (hi.x - lo.x), 1e3 * (hi.y - lo.y));
-	double ox = lo.x + 0.5 * ((hi.x - lo.x) - nx * s) + 0.5 * s;
-	double oy = lo.y + 0.5 * ((hi.y - lo.y) - ny * s) + 0.5 * s;
-	double z0 = hi.z + rmax + d->o.gap;
-	fc_rng g;
-	fc_rng_init(&g, o->seed, 0x5eed0000ULL);
-	double jit = 0.5 * d->o.gap;
-	for (int i = 0; i < o->count; i++) {
-		int layer = i / (nx * ny), k = i % (nx * ny);
-		double x = ox + (k % nx) * s + jit * (2 * fc_rng_uniform(&g) - 1);
-		double y = oy + (k / nx) * s + jit * (2 * fc_rng_uniform(&g) - 1);
-		double z = z0 + layer * s;
-		int shape = (int)fc_rng_below(&g, (uint64_t)d->nshape);
-		fc_quat q = fc_quat_random(fc_rng_uniform(&g), fc_rng_uniform(&g),
-		                           fc_rng_uniform(&g));
-		FC_TRY(fc_dem_add_body(d, shape, fc_v3(x, y, z), q,
-		                       fc_v3(0, 0, 0), NULL));
-		*z_top = z + rmax;
+	L->ox = lo.x + 0.5 * ((hi.x - lo.x) - L->nx * L->s) + 0.5 * L->s;
+	L->oy = lo.y + 0.5 * ((hi.y - lo.y) - L->ny * L->s) + 0.5 * L->s;
+	L->jit = 0.5 * d->o.gap;
+	fc_rng_init(&L->g, o->seed, 0x5eed0000ULL);
+	return FC_OK;
+}
+
+/* Add fruit first .. last-1 (of the fill order) on one layer at height z:
+ * shape, position jitter and orientation drawn in that order, so that the
+ * fill does not depend on how the layers are timed. */
+static fc_status add_sites(fc_dem *d, lattice *L, int first, int last, double z)
+{
+	for (int i = first; i < last; i++) {
+		int k = i % (L->nx * L->ny);
+		double x = L->ox + (k % L->nx) * L->s +
+		           L->jit * (2 * fc_rng_uniform(&L->g) - 1);
+		double y = L->oy + (k / L->nx) * L->s +
+		           L->jit * (2 * fc_rng_uniform(&L->g) - 1);
+		int shape = (int)fc_rng_below(&L->g, (uint64_t)d->nshape);
+		fc_quat q = fc_quat_random(fc_rng_uniform(&L->g),
+		                           fc_rng_uniform(&L->g),
+		                           fc_rng_uniform(&L->g));
+		FC_TRY(fc_dem_add_body(d, shape, fc_v3(x, y, z), q, fc_v3(0, 0, 0),
+		                       NULL));
 	}
+	return FC_OK;
+}
+
+/* All layers at once, from just above the box upwards. */
+static fc_status place(fc_dem *d, const fc_fill_opts *o, double *z_top)
+{
+	lattice L;
+	FC_TRY(lattice_setup(d, o, &L));
+	fc_vec3 lo, hi;
+	fc_package_inner(d->pkg, &lo, &hi);
+	int per = L.nx * L.ny;
+	double z0 = hi.z + L.rmax + d->o.gap;
+	for (int first = 0, layer = 0; first < o->count; first += per, layer++) {
+		int last = first + per < o->count ? first + per : o->count;
+		FC_TRY(add_sites(d, &L, first, last, z0 + layer * L.s));
+		*z_top = z0 + layer * L.s + L.rmax;
+	}
+	return FC_OK;
+}
+
+fc_status fc_dem_place(fc_dem *d, const fc_fill_opts *o)
+{
+	double z;
+	FC_CHECK(o->count >= 1, FC_ERR_ARG, "count must be at least 1");
+	FC_CHECK(d->nshape >= 1, FC_ERR_ARG, "no shapes to place");
+	return place(d, o, &z);
+}
+
+/* A tall column (a bin): a layer at a time, each just above the pile and
+ * inserted once the last one has had the time to fall a spacing; the drops
+ * stay short and few fruit move at once. */
+static fc_status place_layered(fc_dem *d, const fc_fill_opts *o, double *z_top)
+{
+	lattice L;
+	FC_TRY(lattice_setup(d, o, &L));
+	fc_vec3 lo, hi;
+	fc_package_inner(d->pkg, &lo, &hi);
+	int per = L.nx * L.ny, nl = (o->count + per - 1) / per;
+	double t_layer = 1.2 * sqrt(2 * L.s / d->o.gravity);
+	/* the time step for drops of a few spacings */
+	FC_TRY(fc_dem_choose_dt(d, sqrt(2 * d->o.gravity * 3 * L.s)));
+	fc_progress pr;
+	fc_progress_begin(&pr, "filling", nl, "layers");
+	for (int first = 0, layer = 0; first < o->count; first += per, layer++) {
+		double top = lo.z;
+		for (int i = 0; i < d->n; i++)
+			top = fmax(top, d->x[i].z + d->shape[d->sh[i]].r_max);
+		double z = fmax(lo.z + L.rmax + d->o.gap, top + L.rmax + d->o.gap);
+		int last = first + per < o->count ? first + per : o->count;
+		FC_TRY(add_sites(d, &L, first, last, z));
+		*z_top = z + L.rmax;
+		FC_TRY(fc_dem_step(d, (int)ceil(t_layer / d->dt)));
+		char extra[64];
+		snprintf(extra, sizeof extra, "%d fruit placed", d->n);
+		fc_progress_update(&pr, layer + 1, extra);
+		if (fc_interrupt_requested())
+			return FC_FAIL(FC_ERR_INTERRUPTED, "filling interrupted");
+	}
+	fc_progress_end(&pr, NULL);
 	return FC_OK;
 }
 
@@ -142,17 +207,30 @@ fc_status fc_dem_fill(fc_dem *d, const fc_fill_opts *o, fc_fill_stats *st)
 	FC_CHECK(d->nshape >= 1, FC_ERR_ARG, "no shapes to fill with");
 	memset(st, 0, sizeof *st);
 	double t0 = fc_time_now(), ztop = 0;
-	FC_TRY(place(d, o, &ztop));
 	fc_vec3 lo, hi;
 	fc_package_inner(d->pkg, &lo, &hi);
-	double vimp = sqrt(2 * d->g * fmax(ztop - lo.z, 0.01));
-	FC_TRY(fc_dem_choose_dt(d, vimp));
+	/* a column of layers taller than twice the box is filled a layer at a
+	 * time */
+	lattice L;
+	FC_TRY(lattice_setup(d, o, &L));
+	int per = L.nx * L.ny, nl = (o->count + per - 1) / per;
+	int layered = nl * L.s > 2 * (hi.z - lo.z);
+	double vimp;
+	if (layered) {
+		FC_TRY(place_layered(d, o, &ztop));
+		vimp = sqrt(2 * d->g * 3 * L.s);
+	} else {
+		FC_TRY(place(d, o, &ztop));
+		vimp = sqrt(2 * d->g * fmax(ztop - lo.z, 0.01));
+		FC_TRY(fc_dem_choose_dt(d, vimp));
+	}
 	fc_log(FC_LOG_INFO,
 	       "packing %d fruit: time step %.3g s (Rayleigh %.3g s, Hertz %.3g s "
 	       "at %.2f m/s)",
 	       o->count, d->dt, d->dt_r, d->dt_h, vimp);
 	/* the drop itself takes sqrt(2h/g); settling is judged after it */
-	double t_fall = sqrt(2 * (ztop - lo.z) / d->g);
+	double t_fall = layered ? sqrt(2 * 3 * L.s / d->g) :
+	                          sqrt(2 * (ztop - lo.z) / d->g);
 	double tmin = d->o.t_min;
 	d->o.t_min = fmax(tmin, t_fall);
 	/* the fall and the first impacts undamped; then the settling aid */

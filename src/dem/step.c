@@ -201,7 +201,8 @@ static fc_status compute_forces(fc_dem *d)
 			out[z].key = key;
 			out[z].a = a;
 			out[z].b = b;
-			fc_dem_contact_force(d, &out[z]);
+			if (out[z].w > 0) /* not a clearance record */
+				fc_dem_contact_force(d, &out[z]);
 		}
 		d->nres[it] = k;
 	}
@@ -225,6 +226,8 @@ static fc_status compute_forces(fc_dem *d)
 		for (int z = 0; z < d->nres[it]; z++) {
 			const dem_contact *c = &d->res[(size_t)it * DEM_MAX_ZONES + z];
 			d->c[m++] = *c;
+			if (!(c->w > 0))
+				continue; /* a clearance record: no force */
 			int a = c->a;
 			d->f[a] = fc_v3_add(d->f[a], c->f);
 			d->tq[a] = fc_v3_add(d->tq[a],
@@ -256,12 +259,14 @@ static fc_status compute_forces(fc_dem *d)
 	}
 	d->nc = m;
 	qsort(d->c, (size_t)m, sizeof *d->c, cmp_contact);
-	d->nout = m;
 	d->forces_valid = 1;
+	d->nout = 0;
 	for (int i = 0; i < m; i++) {
 		const dem_contact *c = &d->c[i];
+		if (!(c->w > 0))
+			continue;
 		fc_dem_contact o = {c->a, c->b, c->depth, c->n, c->x, c->f};
-		d->out[i] = o;
+		d->out[d->nout++] = o;
 	}
 	return FC_OK;
 }
