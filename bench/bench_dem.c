@@ -26,11 +26,10 @@ static int pack(const fc_shape_db *db, const char *preset, int count, int lid,
 	if (fc_dem_create(&o, pkg, &d) != FC_OK)
 		return 1;
 	double t0 = fc_time_now();
-	for (int i = 0; i < db->n; i++) {
-		int k;
-		if (fc_dem_add_shape(d, db->mesh[i], "shape", &k) != FC_OK)
-			return 1;
-	}
+	int k0;
+	if (fc_dem_add_shapes(d, (const fc_mesh *const *)db->mesh, db->n, &k0) !=
+	    FC_OK)
+		return 1;
 	double t_tpl = fc_time_now() - t0;
 	fc_fill_opts fo = {count, 1, lid};
 	fc_fill_stats st;

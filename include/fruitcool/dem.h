@@ -109,6 +109,10 @@ FC_API void fc_dem_destroy(fc_dem **d);
  */
 FC_API fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m,
                                   const char *name, int *index);
+/** Add n templates at once (built in parallel); the first index is
+ * returned. Deterministic: the same as n calls of fc_dem_add_shape. */
+FC_API fc_status fc_dem_add_shapes(fc_dem *d, const fc_mesh *const *m, int n,
+                                   int *first);
 /** Add a sphere template of radius r [m]. */
 FC_API fc_status fc_dem_add_sphere_shape(fc_dem *d, double r, int *index);
 

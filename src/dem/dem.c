@@ -213,16 +213,23 @@ fc_status fc_dem_scratch_reserve(dem_scratch *s, int nn)
 
 /* ---------------------------------------------------------------- templates */
 
-static fc_status grow_shapes(fc_dem *d)
+static fc_status grow_shapes_to(fc_dem *d, int want)
 {
-	if (d->nshape < d->cap_shape)
+	if (want <= d->cap_shape)
 		return FC_OK;
 	int cap = d->cap_shape ? 2 * d->cap_shape : 16;
+	if (cap < want)
+		cap = want;
 	dem_shape *s = fc_realloc(d->shape, (size_t)cap, sizeof *s);
 	FC_CHECK(s, FC_ERR_NOMEM, "out of memory");
 	d->shape = s;
 	d->cap_shape = cap;
 	return FC_OK;
+}
+
+static fc_status grow_shapes(fc_dem *d)
+{
+	return grow_shapes_to(d, d->nshape + 1);
 }
 
 /* Fibonacci nodes on the template and their nearest neighbours. */
@@ -271,9 +278,22 @@ static fc_status make_nodes(dem_shape *s, int nn)
 	return FC_OK;
 }
 
-fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m, const char *name,
-                           int *index)
+/* The projector that fits contact surfaces, made once. */
+static fc_status ensure_projector(fc_dem *d)
 {
+	if (d->proj)
+		return FC_OK;
+	int nd = 6 * fc_sh_count(d->o.sh_degree);
+	FC_TRY(fc_sh_projector_create(d->o.sh_degree, nd, &d->proj));
+	return FC_OK;
+}
+
+/* Build the template of mesh m into s; reentrant once the projector
+ * exists. */
+static fc_status build_template(const fc_dem *d, const fc_mesh *m,
+                                const char *name, dem_shape *s)
+{
+	memset(s, 0, sizeof *s);
 	FC_TRY(fc_mesh_require_closed(m, name));
 	fc_mass_props mp;
 	FC_TRY(fc_mesh_mass_props(m, &mp));
@@ -281,9 +301,6 @@ fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m, const char *name,
 	double ev[3];
 	fc_mat3 fr;
 	fc_m3_sym_eigen(&mp.inertia, ev, &fr);
-	FC_TRY(grow_shapes(d));
-	dem_shape *s = &d->shape[d->nshape];
-	memset(s, 0, sizeof *s);
 	s->q_mesh = fc_quat_from_mat3(&fr);
 	s->c_mesh = mp.centroid;
 	s->volume = mp.volume;
@@ -299,18 +316,11 @@ fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m, const char *name,
 		rmax = fmax(rmax, fc_v3_norm(b->v[i]));
 	}
 	fc_status st = FC_OK;
-	if (!d->proj) {
-		int nd = 6 * fc_sh_count(d->o.sh_degree);
-		st = fc_sh_projector_create(d->o.sh_degree, nd, &d->proj);
-	}
-	double *r = NULL;
 	fc_shape *sh = NULL;
-	if (st == FC_OK) {
-		r = fc_malloc((size_t)d->proj->n, sizeof *r);
-		st = r ? fc_shape_signature(b, fc_v3(0, 0, 0), d->proj->dirs,
-		                            d->proj->n, r, name) :
-		         FC_FAIL(FC_ERR_NOMEM, "out of memory");
-	}
+	double *r = fc_malloc((size_t)d->proj->n, sizeof *r);
+	st = r ? fc_shape_signature(b, fc_v3(0, 0, 0), d->proj->dirs, d->proj->n,
+	                            r, name) :
+	         FC_FAIL(FC_ERR_NOMEM, "out of memory");
 	if (st == FC_OK)
 		st = fc_shape_create(d->o.sh_degree, &sh);
 	if (st == FC_OK) {
@@ -329,8 +339,57 @@ fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m, const char *name,
 	/* bounds that hold for the interpolated surface too */
 	s->r_max = 1.002 * fmax(rmax, s->lut->r_max);
 	s->r_min = 0.998 * s->lut->r_min;
+	return FC_OK;
+}
+
+fc_status fc_dem_add_shape(fc_dem *d, const fc_mesh *m, const char *name,
+                           int *index)
+{
+	FC_TRY(ensure_projector(d));
+	FC_TRY(grow_shapes(d));
+	FC_TRY(build_template(d, m, name, &d->shape[d->nshape]));
 	*index = d->nshape++;
 	return FC_OK;
+}
+
+fc_status fc_dem_add_shapes(fc_dem *d, const fc_mesh *const *m, int n,
+                            int *first)
+{
+	FC_TRY(ensure_projector(d));
+	while (d->cap_shape < d->nshape + n)
+		FC_TRY(grow_shapes_to(d, d->nshape + n));
+	dem_shape *s = d->shape + d->nshape;
+	fc_status *st = fc_calloc((size_t)(n ? n : 1), sizeof *st);
+	char (*msg)[256] = fc_calloc((size_t)(n ? n : 1), sizeof *msg);
+	if (!st || !msg) {
+		fc_free(st);
+		fc_free(msg);
+		return FC_FAIL(FC_ERR_NOMEM, "out of memory");
+	}
+	/* templates are independent: build them in parallel */
+#pragma omp parallel for schedule(dynamic, 1)
+	for (int i = 0; i < n; i++) {
+		char name[64];
+		snprintf(name, sizeof name, "shape %d", i + 1);
+		st[i] = build_template(d, m[i], name, &s[i]);
+		if (st[i] != FC_OK)
+			snprintf(msg[i], sizeof msg[i], "%s", fc_error_message());
+	}
+	fc_status r = FC_OK;
+	for (int i = 0; i < n; i++)
+		if (st[i] != FC_OK && r == FC_OK)
+			r = FC_FAIL(st[i], "%s", msg[i]);
+	if (r != FC_OK) {
+		for (int i = 0; i < n; i++)
+			if (st[i] == FC_OK)
+				shape_free(&s[i]);
+	} else {
+		*first = d->nshape;
+		d->nshape += n;
+	}
+	fc_free(st);
+	fc_free(msg);
+	return r;
 }
 
 fc_status fc_dem_add_sphere_shape(fc_dem *d, double r, int *index)

@@ -209,12 +209,13 @@ fc_status fc_dem_fill(fc_dem *d, const fc_fill_opts *o, fc_fill_stats *st)
 	double t0 = fc_time_now(), ztop = 0;
 	fc_vec3 lo, hi;
 	fc_package_inner(d->pkg, &lo, &hi);
-	/* a column of layers taller than twice the box is filled a layer at a
-	 * time */
 	lattice L;
 	FC_TRY(lattice_setup(d, o, &L));
 	int per = L.nx * L.ny, nl = (o->count + per - 1) / per;
-	int layered = nl * L.s > 2 * (hi.z - lo.z);
+	/* a layer at a time, just above the pile: short drops whatever the
+	 * height of the package (all at once stays available through
+	 * fc_dem_place, to export a job to another code) */
+	int layered = nl >= 1;
 	double vimp;
 	if (layered) {
 		FC_TRY(place_layered(d, o, &ztop));

@@ -361,17 +361,12 @@ fc_status fc_study_pack(const fc_params *p, const char *out, fc_pack_result *res
 		FC_TRY_GOTO(st, fc_dem_create(&o, pkg, &d), done);
 		db_shape = fc_malloc((size_t)db->n, sizeof *db_shape);
 		FC_CHECK_GOTO(st, db_shape, FC_ERR_NOMEM, done, "out of memory");
-		fc_progress pr;
-		fc_progress_begin(&pr, "templates", db->n, "shapes");
-		for (int i = 0; i < db->n; i++) {
-			int k;
-			char name[64];
-			snprintf(name, sizeof name, "shape %d", i + 1);
-			FC_TRY_GOTO(st, fc_dem_add_shape(d, db->mesh[i], name, &k), done);
-			db_shape[k] = i;
-			fc_progress_update(&pr, i + 1, NULL);
-		}
-		fc_progress_end(&pr, NULL);
+		int k0;
+		FC_TRY_GOTO(st, fc_dem_add_shapes(d, (const fc_mesh *const *)db->mesh,
+		                                  db->n, &k0),
+		            done);
+		for (int i = 0; i < db->n; i++)
+			db_shape[k0 + i] = i;
 		fc_fill_opts fo = {(int)p->packing.count, (uint64_t)p->packing.seed,
 		                   p->package.lid};
 		FC_TRY_GOTO(st, fc_dem_fill(d, &fo, &r->fill), done);
