@@ -379,7 +379,7 @@ fc_status fc_study_pack(const fc_params *p, const char *out, fc_pack_result *res
 	 * packing of this box */
 	fc_vec3 ilo, ihi;
 	fc_package_inner(pkg, &ilo, &ihi);
-	if (ilo.z + r->fruit.fill_top > ihi.z + 1e-3)
+	if (ilo.z + r->fruit.fill_top > ihi.z + r->fruit.max_overlap + 1e-3)
 		FC_WARN("the fruit stand %.0f mm above the top of the package: "
 		        "fewer fruit (packing.count) would fit",
 		        1e3 * (ilo.z + r->fruit.fill_top - ihi.z));
