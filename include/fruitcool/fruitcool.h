@@ -12,6 +12,8 @@ dem, scene, grid, ib, flow, heat, post, study, validate.
 #include "fruitcool/params.h"
 #include "fruitcool/geom.h"
 #include "fruitcool/shape.h"
+#include "fruitcool/grid.h"
+#include "fruitcool/flow.h"
 #include "fruitcool/validate.h"
 
 #endif

@@ -54,6 +54,11 @@ grids, one `.vtr` piece per rank and a `.pvtr` index, readable by ParaView.
 `fc_grid_state_write()` / `fc_grid_state_read()` store fields in global
 order in one binary file, whatever the number of ranks that wrote it, so a
 run can be resumed on another number of ranks.
+
+**Threads.** Grid functions are called from one thread (fills use
+OpenMP inside); those marked collective must be called on every rank of
+the grid's communicator. Fields are plain arrays owned by whoever
+allocated them with fc_grid_alloc().
 */
 #ifndef FRUITCOOL_GRID_H
 #define FRUITCOOL_GRID_H
@@ -229,6 +234,8 @@ FC_API void fc_grid_min(const fc_grid *g, double *v, int n);
 FC_API void fc_grid_bcast(const fc_grid *g, void *buf, size_t n);
 /** Wait for every rank of the grid. */
 FC_API void fc_grid_barrier(const fc_grid *g);
+/** Collective OR: non-zero on every rank when `flag` is set on any. */
+FC_API int fc_grid_any(const fc_grid *g, int flag);
 /** Global sum of one long (e.g. a count of bad cells). */
 FC_API long fc_grid_sum_long(const fc_grid *g, long v);
 

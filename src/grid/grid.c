@@ -126,7 +126,7 @@ static void split(int n, int d, int b, int *off, int *len)
 }
 
 /* Process grid for p ranks: the factorisation with the least halo area,
- * x cuts weighted double (they break the x lines of the momentum
+ * x cuts weighted eight times (they break the x lines of the momentum
  * smoother). Every block keeps at least FC_NG + 1 cells along a cut axis. */
 static int choose_dims(const int n[3], const int fixed[3], int p, int dims[3])
 {
@@ -147,7 +147,7 @@ static int choose_dims(const int n[3], const int fixed[3], int p, int dims[3])
 					ok = 0;
 			if (!ok)
 				continue;
-			double area = 2.0 * (d0 - 1) * n[1] * n[2] +
+			double area = 8.0 * (d0 - 1) * n[1] * n[2] +
 			              (double)(d1 - 1) * n[0] * n[2] +
 			              (double)(d2 - 1) * n[0] * n[1];
 			if (best < 0 || area < best) {
@@ -290,7 +290,7 @@ void fc_grid_free(double **p)
 void fc_grid_fill(const fc_grid *g, double *a, double v)
 {
 	long n = (long)g->ntot;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 32768)
 	for (long i = 0; i < n; i++)
 		a[i] = v;
 }

@@ -27,8 +27,6 @@ void *fc_grid_comm_ptr(const fc_grid *g);
  * n * nranks entries on rank 0, may be NULL elsewhere). */
 void fc_grid_gather_int(const fc_grid *g, const int *mine, int n, int *all);
 
-/* Collective OR of a failure flag: returns non-zero when any rank failed. */
-int fc_grid_any(const fc_grid *g, int failed);
 
 /* Parallel set-up (par.c): communicator, rank, neighbours; and its undoing. */
 fc_status fc_grid_par_setup(fc_grid *g, const fc_grid_opts *o);

@@ -14,7 +14,10 @@
 #pragma GCC diagnostic pop
 #endif
 
+#ifdef FC_HAVE_MPI
 static int we_initialised; /* MPI was started by fc_grid_mpi_init */
+static int node_ranks = 1;  /* ranks on this node, found at start-up */
+#endif
 
 int fc_grid_have_mpi(void)
 {
@@ -25,6 +28,7 @@ int fc_grid_have_mpi(void)
 #endif
 }
 
+#ifdef FC_HAVE_MPI
 static int env_int(const char *const *names, int dflt)
 {
 	for (int i = 0; names[i]; i++) {
@@ -35,6 +39,7 @@ static int env_int(const char *const *names, int dflt)
 	}
 	return dflt;
 }
+#endif
 
 int fc_grid_world_rank(void)
 {
@@ -80,16 +85,8 @@ int fc_grid_node_ranks(void)
 	int init = 0, fin = 0;
 	MPI_Initialized(&init);
 	MPI_Finalized(&fin);
-	if (init && !fin) {
-		MPI_Comm node;
-		int s = 1;
-		if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0,
-		                        MPI_INFO_NULL, &node) == MPI_SUCCESS) {
-			MPI_Comm_size(node, &s);
-			MPI_Comm_free(&node);
-		}
-		return s;
-	}
+	if (init && !fin)
+		return node_ranks; /* a collective call here could deadlock */
 	static const char *const names[] = {"OMPI_COMM_WORLD_LOCAL_SIZE", NULL};
 	return env_int(names, 1);
 #else
@@ -111,6 +108,19 @@ fc_status fc_grid_mpi_init(void)
 		         FC_ERR_INTERNAL, "MPI_Init_thread failed");
 		we_initialised = 1;
 		HYPRE_Init();
+	}
+	static int counted = 0;
+	if (!counted) {
+		/* collective over the world: done once, at start-up */
+		MPI_Comm node;
+		int sz = 1;
+		if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0,
+		                        MPI_INFO_NULL, &node) == MPI_SUCCESS) {
+			MPI_Comm_size(node, &sz);
+			MPI_Comm_free(&node);
+		}
+		node_ranks = sz;
+		counted = 1;
 	}
 #endif
 	return FC_OK;

@@ -1,0 +1,78 @@
+/* Flow fields to VTK and to restart states. */
+#include "flow/flow_impl.h"
+
+#include <stdio.h>
+#include <string.h>
+
+fc_status fc_flow_write_vtk(fc_flow *f, const char *dir, const char *base)
+{
+	const fc_grid *g = f->g;
+	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
+	/* cell-centred velocity in the momentum work arrays (free between
+	 * iterations) */
+	double *uc = f->us[0], *vc = f->us[1], *wc = f->us[2];
+	const double *u = f->u[0], *v = f->u[1], *w = f->u[2];
+	const int nj = g->n[1], nk = g->n[2], ni = g->n[0];
+	const long nlines = (long)nj * nk;
+#pragma omp parallel for schedule(static) if (nlines * ni > f->omp_min)
+	for (long L = 0; L < nlines; L++) {
+		int j = (int)(L % nj), k = (int)(L / nj);
+		for (int i = 0; i < ni; i++) {
+			long P = (long)FC_IDX_RAW(g, i, j, k);
+			uc[P] = 0.5 * (u[P] + u[P + 1]);
+			vc[P] = 0.5 * (v[P] + v[P + s1]);
+			wc[P] = 0.5 * (w[P] + w[P + s2]);
+		}
+	}
+	fc_grid_vtk_field fl[4] = {
+		{"velocity", 3, {uc, vc, wc}},
+		{"p", 1, {f->p, NULL, NULL}},
+		{"mu", 1, {f->mu, NULL, NULL}},
+		{"solid", 1, {f->pc, NULL, NULL}},
+	};
+	int nf = 3;
+	if (f->solid) {
+		for (size_t q = 0; q < g->ntot; q++)
+			f->pc[q] = f->solid[q];
+		nf = 4;
+	}
+	return fc_grid_write_vtk(g, dir, base, fl, nf);
+}
+
+fc_status fc_flow_write_state(fc_flow *f, const char *path)
+{
+	fc_grid_state_field fl[5] = {
+		{"u", FC_LOC_FACE_X, f->u[0]}, {"v", FC_LOC_FACE_Y, f->u[1]},
+		{"w", FC_LOC_FACE_Z, f->u[2]}, {"p", FC_LOC_CELL, f->p},
+		{"mu", FC_LOC_CELL, f->mu},
+	};
+	char meta[256];
+	snprintf(meta, sizeof meta, "iterations %d\nrho %.17g\nmu %.17g", f->iter,
+	         f->o.rho, f->o.mu);
+	return fc_grid_state_write(f->g, path, fl, 5, meta);
+}
+
+fc_status fc_flow_read_state(fc_flow *f, const char *path)
+{
+	fc_grid_state_field fl[5] = {
+		{"u", FC_LOC_FACE_X, f->u[0]}, {"v", FC_LOC_FACE_Y, f->u[1]},
+		{"w", FC_LOC_FACE_Z, f->u[2]}, {"p", FC_LOC_CELL, f->p},
+		{"mu", FC_LOC_CELL, f->mu},
+	};
+	char meta[1024];
+	FC_TRY(fc_grid_state_read(f->g, path, fl, 5, meta, sizeof meta));
+	int it = 0;
+	const char *m = strstr(meta, "iterations ");
+	FC_CHECK(m && sscanf(m, "iterations %d", &it) == 1 && it >= 0,
+	         FC_ERR_PARSE, "%s: no iteration count in the state", path);
+	f->iter = it;
+	double mu = 0;
+	const char *q = strstr(meta, "\nmu ");
+	if (q && sscanf(q, "\nmu %lf", &mu) == 1 &&
+	    !fc_close(mu, f->o.mu, 1e-12, 0) && f->mu_uniform) {
+		/* a laminar state of another viscosity: take this case's */
+		fc_grid_fill(f->g, f->mu, f->o.mu);
+	}
+	FC_TRY(fc_flow_fields_changed(f));
+	return FC_OK;
+}

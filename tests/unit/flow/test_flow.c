@@ -1,0 +1,610 @@
+/* flow: option checks and bad input, case-file parsing, limiters, exact
+ * solutions on tiny grids (Couette, 1D convection-diffusion of a scalar),
+ * conservation, masks, hooks, thread determinism, restart, the built-in
+ * multigrid against hypre. */
+#include "fc_test.h"
+
+#include "flow/flow_impl.h"
+
+#include <string.h>
+#ifdef FC_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+static void walls(fc_flow_opts *o, double mu)
+{
+	fc_flow_opts_default(o);
+	o->rho = 1;
+	o->mu = mu;
+	for (int a = 0; a < 3; a++)
+		for (int s = 0; s < 2; s++) {
+			o->bc[a][s].type = FC_BC_WALL;
+			memset(o->bc[a][s].vel, 0, sizeof o->bc[a][s].vel);
+		}
+	o->tol = 1e-10;
+	o->monitor_tol = 1e-10;
+}
+
+static void box(fc_grid_opts *g, int nx, int ny, int nz)
+{
+	fc_grid_opts_default(g);
+	g->n[0] = nx;
+	g->n[1] = ny;
+	g->n[2] = nz;
+}
+
+static void test_checks(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 8, 8, 8);
+	fc_flow_opts o;
+	fc_flow_opts_default(&o);
+	FC_ASSERT_OK(fc_flow_check(&go, &o));
+	o.mu = 0;
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG,
+	                "dynamic viscosity must be a positive");
+	o.mu = -1e-5;
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG, "flow.viscosity = -1e-05");
+	fc_flow_opts_default(&o);
+	o.bc[0][1].type = FC_BC_WALL; /* an inlet and no way out */
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG,
+	                "inconsistent boundary conditions");
+	fc_flow_opts_default(&o);
+	o.bc[2][1].type = FC_BC_WALL;
+	o.bc[2][1].vel[2] = 0.1;
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG, "moves through itself");
+	fc_flow_opts_default(&o);
+	o.bc[0][0].vel[0] = -0.5;
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG,
+	                "does not enter the domain");
+	fc_flow_opts_default(&o);
+	o.relax_u = 0;
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG, "relax_u");
+	/* inlets at both ends and no outlet */
+	fc_flow_opts_default(&o);
+	o.bc[0][1].type = FC_BC_INLET;
+	o.bc[0][1].vel[0] = -0.5;
+	FC_ASSERT_FAILS(fc_flow_check(&go, &o), FC_ERR_ARG, "without an outlet");
+	/* closed boxes with moving walls are fine */
+	fc_flow_opts_default(&o);
+	for (int a = 0; a < 3; a++)
+		for (int s = 0; s < 2; s++) {
+			o.bc[a][s].type = FC_BC_WALL;
+			o.bc[a][s].vel[0] = 0;
+		}
+	o.bc[1][1].vel[0] = 1;
+	FC_ASSERT_OK(fc_flow_check(&go, &o));
+}
+
+static void test_memory(void **state)
+{
+	(void)state;
+	/* a grid that cannot fit: refused before any big allocation */
+	fc_grid_opts go;
+	box(&go, 4000, 4000, 4000);
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow_opts o;
+	fc_flow_opts_default(&o);
+	fc_flow *f = NULL;
+	double t0 = fc_time_now();
+	FC_ASSERT_FAILS(fc_flow_create(g, &o, &f), FC_ERR_ARG, "GiB per rank");
+	assert_true(fc_time_now() - t0 < 0.5);
+	assert_null(f);
+	fc_grid_destroy(&g);
+	/* and an explicit limit */
+	box(&go, 16, 16, 16);
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	o.memory_limit = 1e5;
+	FC_ASSERT_FAILS(fc_flow_create(g, &o, &f), FC_ERR_ARG, "flow.memory_limit");
+	assert_true(fc_flow_memory_estimate(&go, &o, 1) > 16 * 16 * 16 * 100.0);
+	fc_grid_destroy(&g);
+}
+
+static void test_params(void **state)
+{
+	(void)state;
+	fc_params p;
+	fc_params_default(&p);
+	fc_grid_opts go;
+	fc_flow_opts o;
+	FC_ASSERT_OK(fc_flow_opts_from_params(&p, &go, &o));
+	assert_int_equal(o.bc[0][0].type, FC_BC_INLET);
+	FC_ASSERT_CLOSE(o.bc[0][0].vel[0], 0.5, 0, 0);
+	FC_ASSERT_OK(fc_params_load_string(&p,
+	        "[grid]\nnx = 10\nstretch_z = 2\nsym_z = yes\n"
+	        "[flow]\nbc_xlo = outlet 5\nbc_xhi = inlet 2\n"
+	        "bc_zhi = moving-wall 1 0 0\nscheme = vanleer\n"
+	        "algorithm = simple\nrelax_p = 0.3\n", "t.ini"));
+	FC_ASSERT_OK(fc_flow_opts_from_params(&p, &go, &o));
+	assert_int_equal(go.n[0], 10);
+	assert_int_equal(go.symmetric[2], 1);
+	assert_int_equal(o.bc[0][0].type, FC_BC_OUTLET);
+	FC_ASSERT_CLOSE(o.bc[0][0].p, 5, 0, 0);
+	FC_ASSERT_CLOSE(o.bc[0][1].vel[0], -2, 0, 0); /* into the domain */
+	assert_int_equal(o.bc[2][1].type, FC_BC_WALL);
+	FC_ASSERT_CLOSE(o.bc[2][1].vel[0], 1, 0, 0);
+	assert_int_equal(o.scheme, FC_SCHEME_VANLEER);
+	assert_int_equal(o.simplec, 0);
+	FC_ASSERT_OK(fc_params_set(&p, "flow.bc_ylo=funnel"));
+	FC_ASSERT_FAILS(fc_flow_opts_from_params(&p, &go, &o), FC_ERR_PARSE,
+	                "unknown boundary type 'funnel'");
+	FC_ASSERT_OK(fc_params_set(&p, "flow.bc_ylo=inlet 1 2"));
+	FC_ASSERT_FAILS(fc_flow_opts_from_params(&p, &go, &o), FC_ERR_PARSE,
+	                "an inlet takes");
+	FC_ASSERT_OK(fc_params_set(&p, "flow.bc_ylo=symmetry"));
+	FC_ASSERT_OK(fc_params_set(&p, "grid.stretch_x=0"));
+	FC_ASSERT_FAILS(fc_flow_opts_from_params(&p, &go, &o), FC_ERR_ARG,
+	                "stretching ratio");
+	FC_ASSERT_OK(fc_params_set(&p, "grid.stretch_x=1"));
+	FC_ASSERT_OK(fc_params_set(&p, "flow.viscosity=0"));
+	FC_ASSERT_FAILS(fc_flow_opts_from_params(&p, &go, &o), FC_ERR_ARG,
+	                "viscosity");
+	FC_ASSERT_FAILS(fc_params_set(&p, "flow.viscosity=-1"), FC_ERR_ARG,
+	                "out of range");
+}
+
+static void test_limiters(void **state)
+{
+	(void)state;
+	fc_flow_scheme tvd[] = {FC_SCHEME_MINMOD, FC_SCHEME_VANLEER,
+	                        FC_SCHEME_MUSCL, FC_SCHEME_LIMITED_LINEAR};
+	for (int q = 0; q < 4; q++) {
+		fc_flow_scheme s = tvd[q];
+		/* smooth data: r = 1 gives the linear value */
+		FC_ASSERT_CLOSE(fc_limit(s, 0.3, 0.3), 0.3, 1e-14, 0);
+		FC_ASSERT_CLOSE(fc_limit(s, -2, -2), -2, 1e-14, 0);
+		/* extrema: first order */
+		FC_ASSERT_CLOSE(fc_limit(s, 1, -1), 0, 0, 1e-300);
+		FC_ASSERT_CLOSE(fc_limit(s, 0, 1), 0, 0, 1e-300);
+		FC_ASSERT_CLOSE(fc_limit(s, 1, 0), 0, 0, 1e-300);
+		/* the TVD region: 0 <= psi <= min(2 r, 2) */
+		for (double r = 0.01; r < 50; r *= 1.3) {
+			double psi = fc_limit(s, r, 1.0);
+			assert_true(psi >= 0);
+			assert_true(psi <= 2 * r + 1e-12 && psi <= 2 + 1e-12);
+		}
+	}
+	FC_ASSERT_CLOSE(fc_limit(FC_SCHEME_UPWIND, 1, 1), 0, 0, 0);
+	FC_ASSERT_CLOSE(fc_limit(FC_SCHEME_CENTRAL, 5, 1), 1, 0, 0);
+}
+
+/* Plane Couette flow between a fixed and a moving wall, entering with its
+ * linear profile: the scheme keeps it to round-off. */
+static void couette_in(void *user, const double x[3], double vel[3])
+{
+	(void)user;
+	vel[0] = 2.0 * x[1];
+	vel[1] = vel[2] = 0;
+}
+
+static void test_couette(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 6, 10, 1);
+	fc_flow_opts o;
+	walls(&o, 0.1);
+	o.bc[0][0].type = FC_BC_INLET;
+	o.bc[0][0].vel[0] = 1;
+	o.bc[0][1].type = FC_BC_OUTLET;
+	o.bc[2][0].type = o.bc[2][1].type = FC_BC_SYMMETRY;
+	o.bc[1][1].vel[0] = 2.0;
+	o.max_iter = 3000;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	FC_ASSERT_OK(fc_flow_set_profile(f, 0, 0, couette_in, NULL));
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	if (!st.converged)
+		fail_msg("not converged: %d iterations, residuals %g %g %g %g",
+		         st.iterations, st.res[0], st.res[1], st.res[2], st.res[3]);
+	const double *u = fc_flow_get(f, FC_FLOW_U);
+	for (int j = 0; j < 10; j++)
+		FC_ASSERT_CLOSE(u[FC_IDX(g, 2, j, 0)], 2.0 * g->xc[1][j], 1e-7, 1e-8);
+	double x[3] = {0.5, 1.0, 0.5};
+	FC_ASSERT_CLOSE(fc_flow_probe(f, 0, x), 2.0, 1e-7, 0);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* Scalar transport by uniform flow with diffusion between two values:
+ * phi = (exp(Pe x) - exp(Pe)) / (1 - exp(Pe)) on x in [0, 1]. */
+static void test_scalar(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 64, 2, 1);
+	go.len[1] = go.len[2] = 0.1;
+	fc_flow_opts o;
+	walls(&o, 0.01);
+	o.bc[0][0].type = FC_BC_INLET;
+	o.bc[0][0].vel[0] = 1.0;
+	o.bc[0][1].type = FC_BC_OUTLET;
+	for (int a = 1; a < 3; a++)
+		o.bc[a][0].type = o.bc[a][1].type = FC_BC_SYMMETRY;
+	o.init[0] = 1.0;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	double *phi;
+	FC_ASSERT_OK(fc_grid_alloc(g, &phi));
+	fc_grid_fill(g, phi, 0);
+	fc_flow_scalar_opts so;
+	fc_flow_scalar_opts_default(&so);
+	const double Pe = 10;
+	so.gamma = 1.0 / Pe; /* rho U L / Gamma = Pe */
+	so.bc[0][0] = FC_SBC_VALUE;
+	so.bc_value[0][0] = 1;
+	so.bc[0][1] = FC_SBC_VALUE;
+	so.bc_value[0][1] = 0;
+	double res = 1;
+	for (int it = 0; it < 40 && res > 1e-12; it++)
+		FC_ASSERT_OK(fc_flow_scalar_solve(f, &so, phi, &res));
+	assert_true(res < 1e-10);
+	double emax = 0;
+	for (int i = 0; i < 64; i++) {
+		double x = g->xc[0][i];
+		double ex = (exp(Pe * x) - exp(Pe)) / (1 - exp(Pe));
+		emax = fmax(emax, fabs(phi[FC_IDX(g, i, 0, 0)] - ex));
+	}
+	assert_true(emax < 0.01);
+	fc_grid_free(&phi);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* A channel with a solid block: no velocity in it, mass in = mass out,
+ * the hooks see every equation. */
+typedef struct hook_count {
+	int mom[3], pres;
+} hook_count;
+
+static fc_status count_mom(void *user, fc_flow *f, fc_flow_eq *eq)
+{
+	(void)f;
+	hook_count *h = user;
+	assert_true(eq->var >= 0 && eq->var < 3);
+	assert_int_equal((int)eq->loc, eq->var);
+	h->mom[eq->var]++;
+	return FC_OK;
+}
+
+static fc_status count_p(void *user, fc_flow *f, fc_flow_eq *eq)
+{
+	(void)f;
+	hook_count *h = user;
+	assert_int_equal(eq->var, FC_FLOW_P);
+	h->pres++;
+	return FC_OK;
+}
+
+static void test_solid_and_hooks(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 24, 8, 6);
+	go.len[0] = 3;
+	fc_flow_opts o;
+	walls(&o, 0.05);
+	o.bc[0][0].type = FC_BC_INLET;
+	o.bc[0][0].vel[0] = 1.0;
+	o.bc[0][1].type = FC_BC_OUTLET;
+	o.max_iter = 60;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	unsigned char *solid;
+	FC_ASSERT_OK(fc_flow_solid_mask(f, &solid));
+	for (int k = 0; k < 4; k++)
+		for (int j = 2; j < 6; j++)
+			for (int i = 10; i < 13; i++)
+				solid[FC_IDX(g, i, j, k)] = 1;
+	FC_ASSERT_OK(fc_flow_fields_changed(f));
+	hook_count hc = {{0, 0, 0}, 0};
+	fc_flow_hooks h = {&hc, count_mom, count_p, NULL};
+	fc_flow_set_hooks(f, &h);
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	assert_int_equal(hc.mom[0], st.iterations);
+	assert_int_equal(hc.pres, st.iterations);
+	const double *u = fc_flow_get(f, FC_FLOW_U);
+	for (int i = 10; i <= 13; i++)
+		FC_ASSERT_CLOSE(u[FC_IDX(g, i, 3, 1)], 0, 0, 0);
+	double in = fc_flow_side_flux(f, 0, 0), out = fc_flow_side_flux(f, 0, 1);
+	FC_ASSERT_CLOSE(-in, 1.0, 1e-12, 0);
+	FC_ASSERT_CLOSE(out, -in, 1e-3, 0);
+	/* the obstacle costs pressure */
+	assert_true(fc_flow_side_pressure(f, 0, 0) > fc_flow_side_pressure(f, 0, 1));
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* A baffle of blocked x faces with an opening: no flow through it, mass
+ * in = mass out. */
+static void test_face_mask(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 24, 8, 4);
+	go.len[0] = 3;
+	fc_flow_opts o;
+	walls(&o, 0.05);
+	o.bc[0][0].type = FC_BC_INLET;
+	o.bc[0][0].vel[0] = 1.0;
+	o.bc[0][1].type = FC_BC_OUTLET;
+	o.bc[2][0].type = o.bc[2][1].type = FC_BC_SYMMETRY;
+	o.max_iter = 80;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	unsigned char *fb;
+	FC_ASSERT_OK(fc_flow_face_mask(f, 0, &fb));
+	for (int k = 0; k < 4; k++)
+		for (int j = 0; j < 6; j++)
+			fb[FC_IDX(g, 12, j, k)] = 1;
+	FC_ASSERT_OK(fc_flow_fields_changed(f));
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	const double *u = fc_flow_get(f, FC_FLOW_U);
+	for (int j = 0; j < 6; j++)
+		FC_ASSERT_CLOSE(u[FC_IDX(g, 12, j, 2)], 0, 0, 0);
+	/* the opening carries all the flow: 4x the mean velocity there */
+	assert_true(u[FC_IDX(g, 12, 7, 2)] > 2.0);
+	FC_ASSERT_CLOSE(fc_flow_side_flux(f, 0, 1), -fc_flow_side_flux(f, 0, 0),
+	                1e-3, 0);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* The explicit stress term of a variable viscosity: for u = (y, 0, 0) and
+ * mu = 1 + x, div(mu (grad u)^T) has the y component dmu/dx du/dy = 1. */
+static void test_visc_transpose(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 8, 8, 6);
+	fc_flow_opts o;
+	walls(&o, 1.0);
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	double *u = fc_flow_get(f, FC_FLOW_U), *mu = fc_flow_get(f, FC_FLOW_MU);
+	for (int k = -FC_NG; k < g->n[2] + FC_NG; k++)
+		for (int j = -FC_NG; j < g->n[1] + FC_NG; j++)
+			for (int i = -FC_NG; i < g->n[0] + FC_NG; i++) {
+				u[FC_IDX(g, i, j, k)] = g->xc[1][j];
+				mu[FC_IDX(g, i, j, k)] = 1 + g->xc[0][i];
+			}
+	fc_grid_fill(g, f->b, 0);
+	int lo[3] = {1, 1, 1}, hi[3] = {7, 8, 5};
+	fc_flow_visc_transpose(f, 1, lo, hi);
+	for (int k = 1; k < 5; k++)
+		for (int j = 1; j < 8; j++)
+			for (int i = 1; i < 7; i++) {
+				double V = g->dx[0][i] * g->dxc[1][j] * g->dx[2][k];
+				FC_ASSERT_CLOSE(f->b[FC_IDX(g, i, j, k)], V, 1e-12, 1e-15);
+			}
+	fc_grid_fill(g, f->b, 0);
+	fc_flow_visc_transpose(f, 0, lo, hi);
+	for (int i = 1; i < 7; i++)
+		FC_ASSERT_CLOSE(f->b[FC_IDX(g, i, 3, 3)], 0, 0, 1e-14);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* Run a few iterations of a 3D case large enough for threads. */
+static void run_threads(int nt, double **out, fc_grid **gout)
+{
+#ifdef FC_HAVE_OPENMP
+	omp_set_num_threads(nt);
+#else
+	(void)nt;
+#endif
+	fc_grid_opts go;
+	box(&go, 20, 18, 16);
+	fc_flow_opts o;
+	walls(&o, 0.01);
+	o.bc[2][1].vel[0] = 1;
+	o.bc[2][1].vel[1] = 0.3;
+	o.max_iter = 4;
+	o.omp_min_work = 64; /* every loop threaded, however small */
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	double *u;
+	FC_ASSERT_OK(fc_grid_alloc(g, &u));
+	memcpy(u, fc_flow_get(f, FC_FLOW_W), g->ntot * sizeof(double));
+	*out = u;
+	*gout = g;
+	fc_flow_destroy(&f);
+}
+
+static void test_threads(void **state)
+{
+	(void)state;
+	double *a, *b;
+	fc_grid *ga, *gb;
+	run_threads(1, &a, &ga);
+	run_threads(2, &b, &gb);
+	for (int k = 0; k < 16; k++)
+		for (int j = 0; j < 18; j++)
+			for (int i = 0; i < 20; i++) {
+				size_t q = FC_IDX(ga, i, j, k);
+				if (memcmp(&a[q], &b[q], sizeof(double)))
+					fail_msg("1 and 2 threads differ at %d %d %d: %.17g %.17g",
+					         i, j, k, a[q], b[q]);
+			}
+	fc_grid_free(&a);
+	fc_grid_free(&b);
+	fc_grid_destroy(&ga);
+	fc_grid_destroy(&gb);
+}
+
+/* Restart: a state read back continues the same iteration. */
+static void test_restart(void **state)
+{
+	(void)state;
+	const char *dir = fc_test_dir("flow");
+	char path[700];
+	snprintf(path, sizeof path, "%s/restart.fcs", dir);
+	fc_grid_opts go;
+	box(&go, 12, 10, 8);
+	fc_flow_opts o;
+	walls(&o, 0.01);
+	o.bc[1][1].vel[0] = 1;
+	o.max_iter = 10;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f, *h;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	FC_ASSERT_OK(fc_flow_write_state(f, path));
+	o.max_iter = 15;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &h));
+	FC_ASSERT_OK(fc_flow_read_state(h, path));
+	assert_int_equal(fc_flow_iterations(h), 10);
+	/* continue both by 5 iterations: the same result */
+	fc_flow_iter it;
+	for (int q = 0; q < 5; q++)
+		FC_ASSERT_OK(fc_flow_iterate(f, &it));
+	FC_ASSERT_OK(fc_flow_solve(h, &st));
+	assert_int_equal(st.iterations, 5);
+	const double *a = fc_flow_get(f, FC_FLOW_U), *b = fc_flow_get(h, FC_FLOW_U);
+	for (size_t q = 0; q < g->ntot; q++)
+		FC_ASSERT_CLOSE(a[q], b[q], 0, 1e-15);
+	fc_flow_destroy(&f);
+	fc_flow_destroy(&h);
+	fc_grid_destroy(&g);
+}
+
+/* The built-in multigrid and hypre give the same converged cavity. */
+static void cavity(fc_flow_psolver ps, double **out, fc_grid **gout)
+{
+	fc_grid_opts go;
+	box(&go, 24, 24, 1);
+	go.len[2] = 1.0 / 24;
+	go.stretch[0] = 2;
+	go.symmetric[0] = 1;
+	fc_flow_opts o;
+	walls(&o, 0.01);
+	o.bc[2][0].type = o.bc[2][1].type = FC_BC_SYMMETRY;
+	o.bc[1][1].vel[0] = 1;
+	o.psolver = ps;
+	o.max_iter = 3000;
+	o.relax_u = 0.95;
+	o.momentum_sweeps = 4;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	assert_int_equal(st.converged, 1);
+	FC_ASSERT_OK(fc_grid_alloc(g, out));
+	memcpy(*out, fc_flow_get(f, FC_FLOW_U), g->ntot * sizeof(double));
+	*gout = g;
+	fc_flow_destroy(&f);
+}
+
+static void test_mg_vs_hypre(void **state)
+{
+	(void)state;
+	double *a, *b;
+	fc_grid *ga, *gb;
+	cavity(FC_PSOLVER_MG, &a, &ga);
+	if (!fc_grid_have_mpi()) {
+		fc_grid_free(&a);
+		fc_grid_destroy(&ga);
+		skip();
+	}
+	cavity(FC_PSOLVER_HYPRE_PCG, &b, &gb);
+	for (int j = 0; j < 24; j++)
+		for (int i = 0; i <= 24; i++) {
+			size_t q = FC_IDX(ga, i, j, 0);
+			FC_ASSERT_CLOSE(a[q], b[q], 0, 1e-6);
+		}
+	fc_grid_free(&a);
+	fc_grid_free(&b);
+	fc_grid_destroy(&ga);
+	fc_grid_destroy(&gb);
+}
+
+/* A NaN stops the run with FC_ERR_DIVERGED after the state is written;
+ * an interrupt stops it with FC_ERR_INTERRUPTED, state written. */
+static fc_status poison(void *user, fc_flow *f, fc_flow_eq *eq)
+{
+	(void)user;
+	if (fc_flow_iterations(f) == 3)
+		eq->b[FC_IDX_RAW(fc_flow_grid(f), eq->lo[0], eq->lo[1], eq->lo[2])] = NAN;
+	return FC_OK;
+}
+
+static void test_divergence_and_interrupt(void **state)
+{
+	(void)state;
+	const char *dir = fc_test_dir("flow-diverge");
+	char path[700];
+	fc_grid_opts go;
+	box(&go, 8, 8, 4);
+	fc_flow_opts o;
+	walls(&o, 0.01);
+	o.bc[1][1].vel[0] = 1;
+	o.max_iter = 50;
+	o.out_dir = dir;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	fc_flow_hooks h = {NULL, poison, NULL, NULL};
+	fc_flow_set_hooks(f, &h);
+	fc_flow_stats st;
+	FC_ASSERT_FAILS(fc_flow_solve(f, &st), FC_ERR_DIVERGED,
+	                "is not a number");
+	assert_non_null(strstr(fc_error_message(), "state-diverged.fcs"));
+	snprintf(path, sizeof path, "%s/state-diverged.fcs", dir);
+	assert_true(fc_path_exists(path));
+	fc_flow_destroy(&f);
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	fc_interrupt_set(1);
+	FC_ASSERT_FAILS(fc_flow_solve(f, &st), FC_ERR_INTERRUPTED, "interrupted");
+	fc_interrupt_set(0);
+	assert_int_equal(st.iterations, 1);
+	snprintf(path, sizeof path, "%s/state.fcs", dir);
+	assert_true(fc_path_exists(path));
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_checks),
+		cmocka_unit_test(test_memory),
+		cmocka_unit_test(test_params),
+		cmocka_unit_test(test_limiters),
+		cmocka_unit_test(test_couette),
+		cmocka_unit_test(test_scalar),
+		cmocka_unit_test(test_solid_and_hooks),
+		cmocka_unit_test(test_face_mask),
+		cmocka_unit_test(test_visc_transpose),
+		cmocka_unit_test(test_threads),
+		cmocka_unit_test(test_restart),
+		cmocka_unit_test(test_mg_vs_hypre),
+		cmocka_unit_test(test_divergence_and_interrupt),
+	};
+	int rc = cmocka_run_group_tests(tests, NULL, NULL);
+	fc_grid_mpi_finalize();
+	return rc;
+}
