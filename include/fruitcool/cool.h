@@ -69,7 +69,9 @@ typedef enum fc_cool_model {
 /** Air temperature each fruit exchanges with. */
 typedef enum fc_cool_air {
 	FC_COOL_AIR_INLET = 0,  /* the inlet air, as the steady h assumes */
-	FC_COOL_AIR_BALANCE = 1 /* inlet + heat picked up by the air upstream */
+	FC_COOL_AIR_BALANCE = 1, /* inlet + heat picked up by the air upstream */
+	FC_COOL_AIR_CONJUGATE = 2 /* inlet, h from an air solve before every
+	                           * step (needs surface_fn) */
 } fc_cool_air;
 
 /** Which temperature the cooling times are read from. */
@@ -110,6 +112,28 @@ typedef struct fc_cool_fruit {
 /** Zero every field (id = 0). */
 FC_API void fc_cool_fruit_init(fc_cool_fruit *f);
 
+/**
+ * The surface of one fruit as a coupling callback sees it: `ns` elements
+ * (the mesh's triangles in the voxel model, in mesh order; one element in
+ * the radial model), their surface temperatures now, and their h and h_m,
+ * which the callback may rewrite.
+ */
+typedef struct fc_cool_surface {
+	int ns;
+	const double *ts; /* [°C] */
+	double *h;        /* [W m^-2 K^-1] */
+	double *hm;       /* [m s^-1] */
+} fc_cool_surface;
+
+/**
+ * Called before every time step (first at t = 0), and once after the last
+ * (its h is then unused), with the surface of each of the `n` fruit: a conjugate coupling solves the air with these surface
+ * temperatures and writes back h = q / (T_s - T_air) per element. Return
+ * non-FC_OK to stop the run with that status.
+ */
+typedef fc_status (*fc_cool_surface_fn)(void *user, double t, int n,
+                                        const fc_cool_surface *s);
+
 /** Options of a cooling run (SI units, temperatures in °C). */
 typedef struct fc_cool_opts {
 	fc_cool_model model;
@@ -143,6 +167,8 @@ typedef struct fc_cool_opts {
 	double cg_rtol;        /* voxel model: CG relative tolerance */
 	int history_every;     /* keep every n-th step in the histories (1: all) */
 	int progress;          /* 1: report progress through fc_progress */
+	fc_cool_surface_fn surface_fn; /* NULL: h frozen (the default) */
+	void *surface_user;    /* first argument of surface_fn */
 } fc_cool_opts;
 
 /** Defaults: apple flesh (Ramaswamy & Tung 1981), 20 °C fruit, 0 °C air. */
@@ -162,6 +188,8 @@ typedef struct fc_cool_fruit_result {
 	double heat_removed;           /* m c_p (T0 - T_mean(end)) [J] */
 	double heat_surface;           /* integral of the surface heat flow
 	                                * (convection + latent) minus respiration [J] */
+	double heat_latent;            /* its latent part [J] */
+	double heat_respiration;       /* the respiration heat released [J] */
 	double balance_error;          /* |removed - surface| / removed */
 	double t_core_end, t_mean_end; /* temperatures at the end [°C] */
 	double h_mean, volume, area, mass; /* as used */

@@ -21,7 +21,8 @@ cut links of `ib` (Shortley–Weller, second order).
 the triangles of the body it crosses with a conservative Gaussian kernel
 (width one cell), which gives the heat flux \f$q\f$ [W m^-2] and
 \f$h = q/(T_w - T_{ref})\f$ (\f$T_{ref}\f$ = inlet air temperature, as the
-seed paper's Eq. 1) on every triangle, and likewise the vapour flux and
+seed paper's Eq. 1) on every triangle (with a per-triangle wall
+temperature, `tri_t_wall`, h uses each triangle's own T_w), and likewise the vapour flux and
 the mass-transfer coefficient \f$h_m = j/(\rho_{v,w} - \rho_{v,in})\f$
 [m/s]. Balances: heat leaving the fruit against the enthalpy rise of the
 air between inlet and outlet, and the same for vapour.
@@ -78,6 +79,16 @@ typedef struct fc_heat_opts {
 	 * it. */
 	fc_heat_wall_fn wall_gamma;
 	void *wall_user;   /**< first argument of wall_gamma */
+	/** Wall temperature of every surface triangle [°C], all bodies in
+	 * the order of fc_ib_body_mesh() (as the result's tri_start): a
+	 * fruit whose surface is not isothermal (conjugate cooling). NULL:
+	 * `t_fruit` everywhere. Each cut link takes the kernel-weighted mean
+	 * of the triangles near its wall point (the adjoint of the flux
+	 * distribution). Set by the caller, not from the case file. */
+	const double *tri_t_wall;
+	/** Temperature field to start from (a grid array, e.g. the last
+	 * solve's T): NULL starts from the inlet temperature. */
+	const double *t_start;
 } fc_heat_opts;
 
 FC_API void fc_heat_opts_default(fc_heat_opts *o);

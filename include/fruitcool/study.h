@@ -145,6 +145,9 @@ typedef struct fc_study_cfd {
 	/* the cooling of the fruit ([cooling] enabled; else 0) [s], [kg] */
 	double cool_t78_max, cool_t78_mean, cool_t78_cv, cool_t78_spread;
 	double cool_thalf_mean, cool_moisture, cool_balance;
+	/* cooling.air = conjugate: (heat carried off by the air - heat lost
+	 * by the fruit) / heat lost, over the cooling */
+	double cool_air_balance;
 } fc_study_cfd;
 
 /** A study: its runs and where they are. */

@@ -56,10 +56,12 @@ fc_status fc_cool_opts_from_params(const fc_params *p, fc_cool_opts *o)
 		o->air = FC_COOL_AIR_INLET;
 	else if (!strcasecmp(c->air, "balance"))
 		o->air = FC_COOL_AIR_BALANCE;
+	else if (!strcasecmp(c->air, "conjugate"))
+		o->air = FC_COOL_AIR_CONJUGATE;
 	else
 		return FC_FAIL(FC_ERR_ARG,
-		               "cooling.air: '%s' is not inlet or balance",
-		               c->air);
+		               "cooling.air: '%s' is not inlet, balance or "
+		               "conjugate", c->air);
 	if (!strcasecmp(c->basis, "core"))
 		o->basis = FC_COOL_BASIS_CORE;
 	else if (!strcasecmp(c->basis, "mean"))
@@ -431,6 +433,9 @@ static fc_status check_opts(const fc_cool_opts *o)
 	         FC_ERR_ARG,
 	         "cooling: air = balance needs air_mass_flow, air_cp and "
 	         "air_layers > 0");
+	FC_CHECK(o->air != FC_COOL_AIR_CONJUGATE || o->surface_fn, FC_ERR_ARG,
+	         "cooling: air = conjugate needs a coupling to the air "
+	         "(fruitcool run provides it)");
 	return FC_OK;
 }
 
@@ -493,6 +498,7 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 	fc_cool_result *r = NULL;
 	fc_status *bst = NULL;
 	double *slab = NULL, *th_c = NULL, *th_m = NULL;
+	fc_cool_surface *surf = NULL;
 	hist_buf h = {0, 0, n, NULL, NULL, NULL};
 	b = fc_calloc((size_t)n, sizeof *b);
 	r = fc_calloc(1, sizeof *r);
@@ -500,7 +506,9 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 	slab = fc_calloc((size_t)o->air_layers + 1, sizeof *slab);
 	th_c = fc_calloc((size_t)n, sizeof *th_c);
 	th_m = fc_calloc((size_t)n, sizeof *th_m);
-	FC_CHECK_GOTO(st, b && r && bst && slab && th_c && th_m, FC_ERR_NOMEM,
+	surf = fc_calloc((size_t)n, sizeof *surf);
+	FC_CHECK_GOTO(st, b && r && bst && slab && th_c && th_m && surf,
+	              FC_ERR_NOMEM,
 	              fail, "out of memory (cooling)");
 	r->fruit = fc_calloc((size_t)n, sizeof *r->fruit);
 	FC_CHECK_GOTO(st, r->fruit, FC_ERR_NOMEM, fail,
@@ -579,6 +587,17 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			st = FC_FAIL(FC_ERR_INTERRUPTED, "cooling: interrupted");
 			goto fail;
 		}
+		if (o->surface_fn) {
+			/* the coupling refreshes h from the surface temperatures;
+			 * the flows at the start of the step follow the new h */
+			for (int i = 0; i < n; i++)
+				surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h,
+				                            b[i].s_hm};
+			FC_TRY_GOTO(st, o->surface_fn(o->surface_user, t, n, surf),
+			            fail);
+			for (int i = 0; i < n; i++)
+				body_flows(&ctx, &b[i]);
+		}
 		if (t + dt > o->t_max)
 			dt = o->t_max - t;
 		double w = steps ? dt / dt_prev : 0;
@@ -598,6 +617,8 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 		for (int i = 0; i < n; i++) {
 			fc_cool_body *bi = &b[i];
 			bi->q_old = bi->q_conv + bi->q_lat - bi->q_resp;
+			bi->ql_old = bi->q_lat;
+			bi->qr_old = bi->q_resp;
 			bi->m_old = bi->m_evap;
 			double *tmp = bi->T2;
 			bi->T2 = bi->T1;
@@ -638,6 +659,8 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			body_flows(&ctx, bi);
 			double qnew = bi->q_conv + bi->q_lat - bi->q_resp;
 			bi->e_surface += 0.5 * dt * (bi->q_old + qnew);
+			bi->e_latent += 0.5 * dt * (bi->ql_old + bi->q_lat);
+			bi->e_resp += 0.5 * dt * (bi->qr_old + bi->q_resp);
 			bi->moisture += 0.5 * dt * (bi->m_old + bi->m_evap);
 		}
 		double t1 = t + dt, dmax = 0, thmax = 0;
@@ -674,6 +697,13 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			                   NULL);
 		}
 	}
+	if (o->surface_fn) {
+		/* once more at the end: the coupling sees the final surface */
+		for (int i = 0; i < n; i++)
+			surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h,
+			                            b[i].s_hm};
+		FC_TRY_GOTO(st, o->surface_fn(o->surface_user, t, n, surf), fail);
+	}
 	if (o->progress)
 		fc_progress_end(&prog, NULL);
 	r->steps = steps;
@@ -690,6 +720,8 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			rem += bi->cap[j] * (o->t_initial - bi->T[j]);
 		fr->heat_removed = rem;
 		fr->heat_surface = bi->e_surface;
+		fr->heat_latent = bi->e_latent;
+		fr->heat_respiration = bi->e_resp;
 		fr->balance_error = fabs(rem) > 0 ? fabs(rem - bi->e_surface) /
 		                                            fabs(rem)
 		                                  : 0;
@@ -723,6 +755,7 @@ fail:
 	fc_free(slab);
 	fc_free(th_c);
 	fc_free(th_m);
+	fc_free(surf);
 	fc_free(h.time);
 	fc_free(h.core);
 	fc_free(h.mean);

@@ -40,6 +40,8 @@ typedef struct fc_cool_body {
 	/* running integrals and the last flows */
 	double q_conv, q_lat, q_resp, m_evap; /* [W], [W], [W], [kg/s] */
 	double e_surface, moisture;           /* [J], [kg] */
+	double e_latent, e_resp;              /* parts of e_surface [J] */
+	double ql_old, qr_old;                /* at the start of the step */
 	double t_air;                         /* air seen now [degC] */
 	double q_old, m_old;  /* flows at the start of the step */
 	double qa, qb;        /* convective flow for air at 0 and 1 degC [W] */

@@ -197,8 +197,8 @@ void fc_cool_summary(const fc_cool_result *r, char *buf, size_t n)
 	for (int i = 0; i < r->n; i++)
 		mass += r->fruit[i].mass;
 	snprintf(buf, n,
-	         "%d fruit cooled from %.1f to %.1f degC (%s model, cooling "
-	         "times on the %s temperature). Seven-eighths cooling time of "
+	         "%d fruit cooled from %.1f to %.1f degC (%s model, %s air, "
+	         "cooling times on the %s temperature). Seven-eighths cooling time of "
 	         "the box (slowest fruit): %.2f h; mean %.2f h, coefficient of "
 	         "variation %.1f %%, (max - min)/mean %.1f %%; half cooling "
 	         "time: mean %.2f h. %s Moisture loss over the run: %.2f g in "
@@ -206,6 +206,10 @@ void fc_cool_summary(const fc_cool_result *r, char *buf, size_t n)
 	         "relative error per fruit %.2e.",
 	         r->n, r->t_initial, r->t_air,
 	         r->opts.model == FC_COOL_VOXEL ? "voxel" : "radial",
+	         r->opts.air == FC_COOL_AIR_CONJUGATE ?
+	                 "conjugate (solved every step)" :
+	                 (r->opts.air == FC_COOL_AIR_BALANCE ? "slab-balance" :
+	                                                        "inlet"),
 	         r->opts.basis == FC_COOL_BASIS_MEAN ? "mass-average" : "core",
 	         r->t78_max / 3600, r->t78_mean / 3600, 100 * r->t78_cv,
 	         100 * r->t78_spread, r->thalf_mean / 3600,

@@ -369,6 +369,29 @@ static int in_list(const char *list, const char *name)
 	return 0;
 }
 
+/* A comment of any length as "# " lines of at most ~100 characters (the
+ * INI reader has a line limit), broken at spaces. */
+static void write_comment(FILE *f, const char *a, const char *b,
+                          const char *c)
+{
+	char buf[1024];
+	snprintf(buf, sizeof buf, "%s%s%s", a, b, c);
+	const char *s = buf;
+	while (*s) {
+		size_t n = strlen(s);
+		if (n > 100) {
+			size_t cut = 100;
+			while (cut > 40 && s[cut] != ' ')
+				cut--;
+			n = cut;
+		}
+		fprintf(f, "# %.*s\n", (int)n, s);
+		s += n;
+		while (*s == ' ')
+			s++;
+	}
+}
+
 fc_status fc_params_write(const fc_params *p, FILE *f, const char *secs)
 {
 	char *val = fc_malloc(FC_PARAM_LISTLEN, 1);
@@ -382,13 +405,15 @@ fc_status fc_params_write(const fc_params *p, FILE *f, const char *secs)
 			continue;
 		if (strcmp(cur, in->section)) {
 			cur = in->section;
-			fprintf(f, "\n[%s]\n# %s\n", cur,
-			        fc_params_section_help(cur));
+			fprintf(f, "\n[%s]\n", cur);
+			write_comment(f, fc_params_section_help(cur), "", "");
 		}
 		fc_params_format(p, in, val, FC_PARAM_LISTLEN);
-		fprintf(f, "# %s [%s]%s\n", in->help, in->unit,
-		        p->origin[i] == 0 ? "" :
-		        p->origin[i] == 1 ? " (case file)" : " (--set)");
+		char unit[96];
+		snprintf(unit, sizeof unit, " [%s]%s", in->unit,
+		         p->origin[i] == 0 ? "" :
+		         p->origin[i] == 1 ? " (case file)" : " (--set)");
+		write_comment(f, in->help, unit, "");
 		if (in->type == FC_PT_list) {
 			if (!val[0])
 				fprintf(f, ";%s =\n", in->key);

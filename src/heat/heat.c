@@ -89,6 +89,7 @@ void fc_heat_result_destroy(fc_heat_result **p)
 typedef struct heat_hook {
 	const fc_ib *ib;
 	const double *phi_w;  /* per body */
+	const double *phi_l;  /* per link: the wall value it sees */
 	double *coef;         /* per link: D / theta (after the skin) */
 	double *conv;         /* per link: mass flux into the fluid cell */
 	double skin_g;        /* rho / r_skin [kg m^-2 s^-1], 0: none */
@@ -115,6 +116,15 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 {
 	heat_hook *h = user;
 	FC_TRY(fc_ib_scalar_apply(h->ib, eq, h->phi_w, h->coef, h->conv));
+	{
+		/* the link's own wall value in place of its body's */
+		int n;
+		const fc_ib_link *l = fc_ib_scalar_links(h->ib, &n);
+		for (int q = 0; q < n; q++) {
+			double d = h->phi_l[q] - h->phi_w[l[q].body];
+			eq->b[l[q].P] += (h->coef[q] + fmax(h->conv[q], 0.0)) * d;
+		}
+	}
 	if (h->wall) {
 		/* the wall law's conductance in place of the laminar D/theta */
 		const fc_grid *g = fc_flow_grid(f);
@@ -131,7 +141,7 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 				c = h->coef[q];
 			long P = l[q].P;
 			eq->ap[P] += c - h->coef[q];
-			eq->b[P] += (c - h->coef[q]) * h->phi_w[l[q].body];
+			eq->b[P] += (c - h->coef[q]) * h->phi_l[q];
 			h->coef[q] = c;
 		}
 	}
@@ -153,7 +163,7 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 			double c = h->coef[q];
 			double cs = 1.0 / (1.0 / c + 1.0 / (h->skin_g * A));
 			eq->ap[P] += cs - c;
-			eq->b[P] += (cs - c) * h->phi_w[l[q].body];
+			eq->b[P] += (cs - c) * h->phi_l[q];
 			h->coef[q] = cs;
 		}
 	}
@@ -283,18 +293,21 @@ static fc_status bins_make(const fc_mesh *m, double h, tri_bins *b)
 	return FC_OK;
 }
 
-/* Spread the flux Q of a link at xw over the triangles near it with a
- * Gaussian of width sigma (weights x area, normalised: conservative). */
-static void spread(const tri_bins *b, const fc_mesh *m, const double *area,
-                   fc_vec3 xw, double sigma, double Q, double *acc)
+/* The conservative Gaussian kernel of width sigma about a link's wall
+ * point xw over the triangles near it (weights x area, normalised; the
+ * nearest triangle when none lies within 2 sigma). With `acc`, spread the
+ * flow Q over them; with `val`, return the weighted mean of val (the
+ * adjoint: a wall value seen by the link). */
+static double kernel(const tri_bins *b, const double *area, fc_vec3 xw,
+                     double sigma, double Q, double *acc, const double *val)
 {
 	int id[3];
 	bin_of(b, xw, id);
 	int r = (int)ceil(2 * sigma / b->h);
-	double wsum = 0;
+	double wsum = 0, wv = 0;
 	int best = -1;
 	double bestd = 1e300;
-	for (int pass = 0; pass < 2; pass++) {
+	for (int pass = 0; pass < (acc ? 2 : 1); pass++) {
 		for (int dk = -r; dk <= r; dk++)
 			for (int dj = -r; dj <= r; dj++)
 				for (int di = -r; di <= r; di++) {
@@ -313,19 +326,24 @@ static void spread(const tri_bins *b, const fc_mesh *m, const double *area,
 						if (d2 > 4 * sigma * sigma)
 							continue;
 						double w = exp(-d2 / (sigma * sigma)) * area[t];
-						if (pass == 0)
+						if (pass == 0) {
 							wsum += w;
-						else
+							if (val)
+								wv += w * val[t];
+						} else {
 							acc[t] += Q * w / wsum;
+						}
 					}
 				}
 		if (pass == 0 && !(wsum > 0)) {
-			if (best >= 0)
+			if (best < 0)
+				return 0;
+			if (acc)
 				acc[best] += Q;
-			return;
+			return val ? val[best] : 0;
 		}
 	}
-	(void)m;
+	return val ? wv / wsum : 0;
 }
 
 static double link_len(const fc_grid *g, const fc_ib_link *l)
@@ -345,7 +363,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	FC_CHECK(o->k > 0 && o->cp > 0 && o->prt > 0 && o->max_iter >= 1 &&
 	                 o->sweeps >= 1 && o->nbins >= 1 && o->hist_max > 0,
 	         FC_ERR_ARG, "heat: properties and counts must be positive");
-	FC_CHECK(fabs(o->t_fruit - o->t_in) > 1e-9, FC_ERR_ARG,
+	FC_CHECK(o->tri_t_wall || fabs(o->t_fruit - o->t_in) > 1e-9, FC_ERR_ARG,
 	         "heat: fruit and inlet temperatures are equal (%g degC): h "
 	         "is undefined", o->t_in);
 	FC_CHECK(!o->vapour || (o->dv > 0 && o->sct > 0 && o->rh_in >= 0 &&
@@ -362,7 +380,9 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	FC_CHECK(r, FC_ERR_NOMEM, "heat: out of memory");
 	double *conv = NULL;
 	double *gt = NULL, *gv = NULL, *coef_t = NULL, *coef_v = NULL,
-	       *phiw_t = NULL, *phiw_v = NULL, *lq = NULL, *lj = NULL;
+	       *phiw_t = NULL, *phiw_v = NULL, *lq = NULL, *lj = NULL,
+	       *lw_t = NULL, *lw_v = NULL;
+	tri_bins *bins = NULL;
 	r->nbody = nb;
 	r->body = fc_calloc((size_t)(nb > 0 ? nb : 1), sizeof *r->body);
 	r->tri_start = fc_calloc((size_t)nb + 1, sizeof *r->tri_start);
@@ -374,8 +394,12 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	phiw_v = fc_calloc((size_t)(nb > 0 ? nb : 1), sizeof *phiw_v);
 	lq = fc_calloc((size_t)(nl > 0 ? nl : 1), sizeof *lq);
 	lj = fc_calloc((size_t)(nl > 0 ? nl : 1), sizeof *lj);
+	lw_t = fc_calloc((size_t)(nl > 0 ? nl : 1), sizeof *lw_t);
+	lw_v = fc_calloc((size_t)(nl > 0 ? nl : 1), sizeof *lw_v);
+	bins = fc_calloc((size_t)(nb > 0 ? nb : 1), sizeof *bins);
 	FC_CHECK_GOTO(s, r->body && r->tri_start && r->mesh && coef_t && coef_v &&
-	                  phiw_t && phiw_v && lq && lj && conv,
+	                  phiw_t && phiw_v && lq && lj && conv && lw_t && lw_v &&
+	                  bins,
 	              FC_ERR_NOMEM, fail, "heat: out of memory");
 	for (int b = 0; b < nb; b++) {
 		r->mesh[b] = fc_ib_body_mesh(ib, b);
@@ -398,6 +422,48 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	              FC_ERR_NOMEM, fail, "heat: out of memory");
 	FC_TRY_GOTO(s, fc_grid_alloc(g, &r->T), fail);
 	FC_TRY_GOTO(s, fc_grid_alloc(g, &gt), fail);
+	for (int b = 0; b < nb; b++) {
+		const fc_mesh *m = r->mesh[b];
+		double *ar = r->tri_area + r->tri_start[b];
+		double A = 0;
+		for (int t = 0; t < m->nt; t++) {
+			ar[t] = fc_mesh_tri_area(m, t);
+			A += ar[t];
+		}
+		r->body[b].area = A;
+	}
+	{
+		/* per body bins of the triangles, the largest link length as
+		 * bin size */
+		double hmax = 0;
+		for (int l = 0; l < nl; l++)
+			hmax = fmax(hmax, link_len(g, &links[l]));
+		for (int b = 0; b < nb && nl > 0; b++)
+			FC_TRY_GOTO(s, bins_make(r->mesh[b], hmax, &bins[b]), fail);
+	}
+	/* wall temperatures: of the body, and of each link */
+	for (int b = 0; b < nb; b++) {
+		phiw_t[b] = o->t_fruit;
+		if (o->tri_t_wall && r->body[b].area > 0) {
+			double sa = 0;
+			for (int t = r->tri_start[b]; t < r->tri_start[b + 1]; t++)
+				sa += r->tri_area[t] * o->tri_t_wall[t];
+			phiw_t[b] = sa / r->body[b].area;
+		}
+	}
+	double tw_lo = o->t_fruit, tw_hi = o->t_fruit;
+	for (int l = 0; l < nl; l++) {
+		int b = links[l].body;
+		lw_t[l] = phiw_t[b];
+		if (o->tri_t_wall)
+			lw_t[l] = kernel(&bins[b], r->tri_area + r->tri_start[b],
+			                 links[l].xw, link_len(g, &links[l]), 0, NULL,
+			                 o->tri_t_wall + r->tri_start[b]);
+		if (l == 0 || lw_t[l] < tw_lo)
+			tw_lo = lw_t[l];
+		if (l == 0 || lw_t[l] > tw_hi)
+			tw_hi = lw_t[l];
+	}
 	/* diffusivities: molecular + mu_t / Pr_t, mu_t = mu_eff - mu */
 	const double *mu = fc_flow_get(f, FC_FLOW_MU);
 	for (size_t q = 0; q < g->ntot; q++) {
@@ -415,11 +481,10 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		}
 		phi_in_v = fc_heat_vapour_density(o->rh_in, o->t_in) / rho;
 	}
-	double phi_w_v = o->aw * fc_heat_vapour_density(1.0, o->t_fruit) / rho;
-	for (int b = 0; b < nb; b++) {
-		phiw_t[b] = o->t_fruit;
-		phiw_v[b] = phi_w_v;
-	}
+	for (int b = 0; b < nb; b++)
+		phiw_v[b] = o->aw * fc_heat_vapour_density(1.0, phiw_t[b]) / rho;
+	for (int l = 0; l < nl; l++)
+		lw_v[l] = o->aw * fc_heat_vapour_density(1.0, lw_t[l]) / rho;
 	fc_flow_scalar_opts st, sv;
 	fc_flow_scalar_opts_default(&st);
 	st.gamma_field = gt;
@@ -428,7 +493,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	for (int a = 0; a < 3; a++)
 		for (int si = 0; si < 2; si++)
 			st.bc_value[a][si] = o->t_in;
-	heat_hook ht = {ib, phiw_t, coef_t, conv, 0, o->wall_gamma, o->wall_user,
+	heat_hook ht = {ib, phiw_t, lw_t, coef_t, conv, 0, o->wall_gamma, o->wall_user,
 	                fo->mu * o->cp / o->k};
 	st.hook = scalar_hook;
 	st.user = &ht;
@@ -437,10 +502,13 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	for (int a = 0; a < 3; a++)
 		for (int si = 0; si < 2; si++)
 			sv.bc_value[a][si] = phi_in_v;
-	heat_hook hv = {ib, phiw_v, coef_v, conv, o->skin > 0 ? rho / o->skin : 0,
+	heat_hook hv = {ib, phiw_v, lw_v, coef_v, conv, o->skin > 0 ? rho / o->skin : 0,
 	                o->wall_gamma, o->wall_user, fo->mu / (rho * o->dv)};
 	sv.user = &hv;
-	fc_grid_fill(g, r->T, o->t_in);
+	if (o->t_start)
+		memcpy(r->T, o->t_start, g->ntot * sizeof *r->T);
+	else
+		fc_grid_fill(g, r->T, o->t_in);
 	if (o->vapour)
 		fc_grid_fill(g, r->rhov, phi_in_v);
 	int it;
@@ -457,10 +525,10 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		if ((it + 1) % 10 == 0) {
 			double qn[2] = {0, 0};
 			for (int l = 0; l < nl; l++) {
-				qn[0] += coef_t[l] * (o->t_fruit - r->T[links[l].P]) +
-				         conv[l] * o->t_fruit;
+				qn[0] += coef_t[l] * (lw_t[l] - r->T[links[l].P]) +
+				         conv[l] * lw_t[l];
 				if (o->vapour)
-					qn[1] += coef_v[l] * (phi_w_v - r->rhov[links[l].P]);
+					qn[1] += coef_v[l] * (lw_v[l] - r->rhov[links[l].P]);
 			}
 			fc_grid_sum(g, qn, 2);
 			dq = 0;
@@ -480,7 +548,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		/* the maximum principle: a bounded solution lies between the
 		 * inlet and the fruit temperature; outside it the flow under
 		 * it was not converged enough (or the scheme not bounded) */
-		double lo = fmin(o->t_in, o->t_fruit), hi = fmax(o->t_in, o->t_fruit);
+		double lo = fmin(o->t_in, tw_lo), hi = fmax(o->t_in, tw_hi);
 		double span = hi - lo, tmin = INFINITY, tmax = -INFINITY;
 		const unsigned char *cls = fc_ib_cell_class(ib);
 		for (int k = 0; k < g->n[2]; k++)
@@ -517,13 +585,13 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	for (int l = 0; l < nl; l++) {
 		const fc_ib_link *k = &links[l];
 		double ci = fmax(conv[l], 0.0), co = fmin(conv[l], 0.0);
-		lq[l] = o->cp * (coef_t[l] * (o->t_fruit - r->T[k->P]) +
-		                 ci * (o->t_fruit - o->t_in) +
+		lq[l] = o->cp * (coef_t[l] * (lw_t[l] - r->T[k->P]) +
+		                 ci * (lw_t[l] - o->t_in) +
 		                 co * (r->T[k->P] - o->t_in));
 		qf += lq[l];
 		if (o->vapour) {
-			lj[l] = coef_v[l] * (phi_w_v - r->rhov[k->P]) +
-			        ci * (phi_w_v - phi_in_v) +
+			lj[l] = coef_v[l] * (lw_v[l] - r->rhov[k->P]) +
+			        ci * (lw_v[l] - phi_in_v) +
 			        co * (r->rhov[k->P] - phi_in_v);
 			mf += lj[l];
 		}
@@ -542,65 +610,60 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		r->vapour.imbalance = fabs(mf) > 0 ? (mf - r->vapour.air) / mf : 0;
 	}
 	/* to the triangles */
-	double dT = o->t_fruit - o->t_in;
-	double drv = rho * (phi_w_v - phi_in_v);
+	double phi_w_v = o->aw * fc_heat_vapour_density(1.0, o->t_fruit) / rho;
 	for (int b = 0; b < nb; b++) {
-		const fc_mesh *m = r->mesh[b];
-		double *ar = r->tri_area + r->tri_start[b];
-		double A = 0;
-		for (int t = 0; t < m->nt; t++) {
-			ar[t] = fc_mesh_tri_area(m, t);
-			A += ar[t];
-		}
-		r->body[b].area = A;
-	}
-	{
-		/* per body bins with the largest link length as bin size */
-		double hmax = 0;
-		for (int l = 0; l < nl; l++)
-			hmax = fmax(hmax, link_len(g, &links[l]));
-		for (int b = 0; b < nb && nl > 0; b++) {
-			tri_bins bins;
-			FC_TRY_GOTO(s, bins_make(r->mesh[b], hmax, &bins), fail);
-			double *aq = r->tri_q + r->tri_start[b];
-			double *aj = r->tri_j + r->tri_start[b];
-			const double *ar = r->tri_area + r->tri_start[b];
-			for (int l = 0; l < nl; l++) {
-				if (links[l].body != b)
-					continue;
-				double sig = link_len(g, &links[l]);
-				spread(&bins, r->mesh[b], ar, links[l].xw, sig, lq[l], aq);
-				if (o->vapour)
-					spread(&bins, r->mesh[b], ar, links[l].xw, sig, lj[l], aj);
-			}
-			bins_free(&bins);
+		double *aq = r->tri_q + r->tri_start[b];
+		double *aj = r->tri_j + r->tri_start[b];
+		const double *ar = r->tri_area + r->tri_start[b];
+		for (int l = 0; l < nl; l++) {
+			if (links[l].body != b)
+				continue;
+			double sig = link_len(g, &links[l]);
+			kernel(&bins[b], ar, links[l].xw, sig, lq[l], aq, NULL);
+			if (o->vapour)
+				kernel(&bins[b], ar, links[l].xw, sig, lj[l], aj, NULL);
 		}
 	}
-	double At = 0, Qt = 0, Mt = 0;
+	/* h = q / (T_w - T_in) per triangle, with its own T_w when given;
+	 * body and overall means as flow over the integral of the
+	 * difference (the plain area mean for an isothermal surface) */
+	double At = 0, Qt = 0, Mt = 0, DTt = 0, DRt = 0;
 	for (int b = 0; b < nb; b++) {
 		fc_heat_body *bd = &r->body[b];
 		bd->hmin = 1e300;
 		bd->hmax = -1e300;
+		double sdt = 0, sdr = 0;
 		for (int t = r->tri_start[b]; t < r->tri_start[b + 1]; t++) {
 			double a = r->tri_area[t];
+			double tw = o->tri_t_wall ? o->tri_t_wall[t] : o->t_fruit;
+			double dT = tw - o->t_in;
+			double drv = o->tri_t_wall ?
+			                     rho * (o->aw * fc_heat_vapour_density(1.0, tw) /
+			                                    rho -
+			                            phi_in_v) :
+			                     rho * (phi_w_v - phi_in_v);
 			r->tri_q[t] /= a > 0 ? a : 1;
 			r->tri_j[t] /= a > 0 ? a : 1;
-			r->tri_h[t] = r->tri_q[t] / dT;
+			r->tri_h[t] = fabs(dT) > 1e-12 ? r->tri_q[t] / dT : 0;
 			r->tri_hm[t] = fabs(drv) > 0 ? r->tri_j[t] / drv : 0;
 			bd->hmin = fmin(bd->hmin, r->tri_h[t]);
 			bd->hmax = fmax(bd->hmax, r->tri_h[t]);
+			sdt += a * dT;
+			sdr += a * drv;
 		}
-		bd->h = bd->area > 0 ? bd->q / (bd->area * dT) : 0;
-		bd->hm = bd->area > 0 && fabs(drv) > 0 ? bd->m / (bd->area * drv) : 0;
+		bd->h = fabs(sdt) > 0 ? bd->q / sdt : 0;
+		bd->hm = o->vapour && fabs(sdr) > 0 ? bd->m / sdr : 0;
 		At += bd->area;
 		Qt += bd->q;
 		Mt += bd->m;
+		DTt += sdt;
+		DRt += sdr;
 	}
 	r->area = At;
 	r->q = Qt;
 	r->m = Mt;
-	r->h_mean = At > 0 ? Qt / (At * dT) : 0;
-	r->hm_mean = At > 0 && fabs(drv) > 0 ? Mt / (At * drv) : 0;
+	r->h_mean = fabs(DTt) > 0 ? Qt / DTt : 0;
+	r->hm_mean = o->vapour && fabs(DRt) > 0 ? Mt / DRt : 0;
 	/* histogram of h / mean */
 	if (r->h_mean > 0) {
 		double wa = 0, wc = 0;
@@ -632,6 +695,11 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	fc_free(phiw_v);
 	fc_free(lq);
 	fc_free(lj);
+	fc_free(lw_t);
+	fc_free(lw_v);
+	for (int b = 0; b < nb && bins; b++)
+		bins_free(&bins[b]);
+	fc_free(bins);
 	*out = r;
 	return FC_OK;
 fail:
@@ -644,6 +712,11 @@ fail:
 	fc_free(phiw_v);
 	fc_free(lq);
 	fc_free(lj);
+	fc_free(lw_t);
+	fc_free(lw_v);
+	for (int b = 0; b < nb && bins; b++)
+		bins_free(&bins[b]);
+	fc_free(bins);
 	fc_heat_result_destroy(&r);
 	return s;
 }

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 /* ---------------------------------------------------------------- the reference table */
 
@@ -606,24 +607,42 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 		                           "## Cooling of every fruit\n\n"
 		                           "From %g °C with the flow frozen at its "
 		                           "steady state, conduction in each fruit "
-		                           "(%s model) driven by the steady h and h_m "
-		                           "of every surface element (`docs/cool.md`). "
+		                           "(%s model) driven by %s "
+		                           "(`docs/cool.md`). "
 		                           "Seven-eighths cooling time of the box = "
-		                           "that of its slowest fruit.",
+		                           "that of its slowest fruit. Energy "
+		                           "balance: heat removed from the fruit "
+		                           "against the time integral of their "
+		                           "surface heat flow%s.",
 		                           p->cooling.initial_temperature,
-		                           p->cooling.model),
+		                           p->cooling.model,
+		                           strcasecmp(p->cooling.air, "conjugate") ?
+		                                   "the steady h and h_m of every "
+		                                   "surface element" :
+		                                   "an h solved with the air before "
+		                                   "every step from the fruits' "
+		                                   "surface temperatures (conjugate; "
+		                                   "h_m steady)",
+		                           strcasecmp(p->cooling.air, "conjugate") ?
+		                                   "" :
+		                                   "; air balance: heat carried off "
+		                                   "by the air against the heat lost "
+		                                   "by the fruit"),
 		            done);
-		const char *head[8] = {"rate", "geometry", "half time h (mean)",
+		int conj = !strcasecmp(p->cooling.air, "conjugate");
+		int ncol = conj ? 9 : 8;
+		const char *head[9] = {"rate", "geometry", "half time h (mean)",
 		                       "7/8 time h (mean)", "7/8 time of the box h",
-		                       "7/8 CV", "moisture g", "energy balance"};
-		const char **cells = fc_calloc((size_t)(8 * s->nrun), sizeof *cells);
+		                       "7/8 CV", "moisture g", "energy balance",
+		                       "air balance"};
+		const char **cells = fc_calloc((size_t)(9 * s->nrun), sizeof *cells);
 		FC_CHECK_GOTO(st, cells, FC_ERR_NOMEM, done, "out of memory");
 		int nrow = 0;
 		for (int q = 0; q < s->nrun; q++) {
 			const fc_study_cfd *r = &s->run[q];
 			if (!r->done || r->level != 0)
 				continue;
-			const char **c = cells + 8 * nrow++;
+			const char **c = cells + ncol * nrow++;
 			c[0] = pool_add(&pool, "%g", r->rate);
 			c[1] = fc_study_label(p, r->geometry);
 			c[2] = pool_add(&pool, "%.2f", r->cool_thalf_mean / 3600);
@@ -632,8 +651,10 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 			c[5] = pool_add(&pool, "%.1f %%", 100 * r->cool_t78_cv);
 			c[6] = pool_add(&pool, "%.3g", 1e3 * r->cool_moisture);
 			c[7] = pool_add(&pool, "%.1e", r->cool_balance);
+			if (conj)
+				c[8] = pool_add(&pool, "%+.1e", r->cool_air_balance);
 		}
-		st = fc_report_table(rep, 8, nrow, head, cells);
+		st = fc_report_table(rep, ncol, nrow, head, cells);
 		fc_free(cells);
 		FC_TRY_GOTO(st, st, done);
 		for (int q = 0; q < s->nrun; q++) {

@@ -29,7 +29,7 @@
 	X(balance_heat) X(balance_vapour) X(hm_avg) X(wall_s)                  \
 	X(us_per_cell_iter) X(cool_t78_max) X(cool_t78_mean) X(cool_t78_cv)    \
 	X(cool_t78_spread) X(cool_thalf_mean) X(cool_moisture)                 \
-	X(cool_balance)
+	X(cool_balance) X(cool_air_balance)
 
 static fc_status write_metrics(const fc_study_cfd *r, uint64_t h,
                                const char *path)
@@ -297,16 +297,112 @@ static fc_status render_h(const fc_heat_result *hr, const fc_study_cfd *r,
 	return st;
 }
 
+/* cooling.air = conjugate: before every step the air's heat is solved on
+ * the frozen flow with every fruit's current surface temperatures, and
+ * each surface element's h = q / (T_s - T_in) goes back to the cooling
+ * (docs/cool.md). The vapour is not re-solved: h_m stays the steady one. */
+typedef struct conj_study {
+	fc_flow *f;
+	const fc_ib *ib;
+	fc_heat_opts ho;
+	const fc_heat_result *hr0;  /* the steady solve: triangle layout */
+	double *tw, *T;             /* all triangles; the last field */
+	int solves, iters;
+	double wall_s;
+	double t_last, q_last, e_air; /* heat the air carried off [J] */
+} conj_study;
+
+static fc_status conj_study_update(void *user, double t, int n,
+                                   const fc_cool_surface *s)
+{
+	conj_study *c = user;
+	const fc_heat_result *h0 = c->hr0;
+	FC_CHECK(n == h0->nbody, FC_ERR_ARG, "cooling: %d fruit, %d bodies", n,
+	         h0->nbody);
+	for (int b = 0; b < n; b++) {
+		int t0 = h0->tri_start[b], nt = h0->tri_start[b + 1] - t0;
+		FC_CHECK(s[b].ns == nt || s[b].ns == 1, FC_ERR_ARG,
+		         "cooling: fruit %d has %d surface elements, its mesh %d",
+		         b + 1, s[b].ns, nt);
+		for (int q = 0; q < nt; q++)
+			c->tw[t0 + q] = s[b].ts[s[b].ns == 1 ? 0 : q];
+	}
+	c->ho.tri_t_wall = c->tw;
+	c->ho.t_start = c->T;
+	c->ho.vapour = 0;
+	fc_heat_result *hr = NULL;
+	double t1 = fc_time_now();
+	FC_TRY(fc_heat_solve(c->f, c->ib, &c->ho, &hr));
+	c->wall_s += fc_time_now() - t1;
+	c->solves++;
+	c->iters += hr->iterations;
+	memcpy(c->T, hr->T, fc_flow_grid(c->f)->ntot * sizeof *c->T);
+	for (int b = 0; b < n; b++) {
+		int t0 = h0->tri_start[b], nt = h0->tri_start[b + 1] - t0;
+		if (s[b].ns == 1) {
+			/* one element: the fruit's flow over its mean difference */
+			if (fabs(s[b].ts[0] - c->ho.t_in) > 1e-12)
+				s[b].h[0] = hr->body[b].h;
+			continue;
+		}
+		for (int q = 0; q < nt; q++) {
+			double dT = c->tw[t0 + q] - c->ho.t_in;
+			if (fabs(dT) > 1e-12)
+				s[b].h[q] = hr->tri_q[t0 + q] / dT;
+		}
+	}
+	if (c->solves > 1)
+		c->e_air += 0.5 * (t - c->t_last) * (hr->heat.air + c->q_last);
+	c->t_last = t;
+	c->q_last = hr->heat.air;
+	fc_heat_result_destroy(&hr);
+	return FC_OK;
+}
+
 /* The cooling of every fruit with the flow frozen, driven by the steady h
- * and h_m of every triangle (docs/cool.md); into DIR/cooling/. */
+ * and h_m of every triangle, or coupled to the air (cooling.air =
+ * conjugate) (docs/cool.md); into DIR/cooling/. */
 static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
                          const fc_scene *sc, fc_study_cfd *r,
-                         double air_mass_flow)
+                         double air_mass_flow, fc_flow *f, const fc_ib *ib,
+                         const fc_heat_opts *ho)
 {
 	fc_cool_opts co;
 	FC_TRY(fc_cool_opts_from_params(p, &co));
 	if (!(co.air_mass_flow > 0))
 		co.air_mass_flow = air_mass_flow;
+	conj_study cj;
+	memset(&cj, 0, sizeof cj);
+	if (co.air == FC_COOL_AIR_BALANCE)
+		FC_WARN("cooling.air = balance: the study's h is referenced to the "
+		        "inlet air, so it already holds the warming of the air by "
+		        "the fruit upstream (at equal fruit temperatures); the slab "
+		        "balance counts that warming twice. Use air = inlet, or "
+		        "conjugate (docs/cool.md)");
+	if (co.air == FC_COOL_AIR_CONJUGATE) {
+		const fc_grid *g = fc_flow_grid(f);
+		FC_CHECK(g->nranks == 1, FC_ERR_ARG,
+		         "cooling.air = conjugate runs on one rank (%d here)",
+		         g->nranks);
+		cj.f = f;
+		cj.ib = ib;
+		cj.ho = *ho;
+		/* a step moves the temperatures by ~dtheta: the fruit's flows
+		 * to 1e-6 are ample (the steady solve's 1e-9 costs ~10x) */
+		cj.ho.qtol = fmax(ho->qtol, 1e-6);
+		cj.hr0 = hr;
+		cj.tw = fc_calloc((size_t)(hr->ntri_total > 0 ? hr->ntri_total : 1),
+		                  sizeof *cj.tw);
+		FC_CHECK(cj.tw, FC_ERR_NOMEM, "out of memory");
+		fc_status s0 = fc_grid_alloc(g, &cj.T);
+		if (s0 != FC_OK) {
+			fc_free(cj.tw);
+			return s0;
+		}
+		memcpy(cj.T, hr->T, g->ntot * sizeof *cj.T);
+		co.surface_fn = conj_study_update;
+		co.surface_user = &cj;
+	}
 	int n = hr->nbody;
 	fc_cool_fruit *cf = fc_calloc((size_t)(n > 0 ? n : 1), sizeof *cf);
 	FC_CHECK(cf, FC_ERR_NOMEM, "out of memory");
@@ -327,6 +423,24 @@ static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
 	}
 	fc_cool_result *cr = NULL;
 	fc_status st = fc_cool_run(&co, n, cf, &cr);
+	if (st == FC_OK && co.air == FC_COOL_AIR_CONJUGATE) {
+		/* the sensible heat the air carried off against the fruit's
+		 * convective loss: what they lost, less the latent part (it
+		 * leaves as vapour), plus their respiration heat */
+		double lost = 0;
+		for (int i = 0; i < n; i++)
+			lost += cr->fruit[i].heat_removed - cr->fruit[i].heat_latent +
+			        cr->fruit[i].heat_respiration;
+		r->cool_air_balance = lost > 0 ? (cj.e_air - lost) / lost : 0;
+		fc_log(FC_LOG_INFO,
+		       "cooling (conjugate): %d air solves, %d iterations, %.1f s; "
+		       "heat carried off by the air %.4g J, convective loss of "
+		       "the fruit %.4g J (%+.2e)",
+		       cj.solves, cj.iters, cj.wall_s, cj.e_air, lost,
+		       r->cool_air_balance);
+	}
+	fc_free(cj.tw);
+	fc_grid_free(&cj.T);
 	char dir[4200];
 	snprintf(dir, sizeof dir, "%s/cooling", r->dir);
 	if (st == FC_OK)
@@ -579,7 +693,8 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		if (p.cooling.enabled)
 			FC_TRY_GOTO(st,
 			            cooling(&p, hr, sc, r,
-			                    fo.rho * r->u_in * r->frontal_area),
+			                    fo.rho * r->u_in * r->frontal_area, f,
+			                    ib, &ho),
 			            done);
 	}
 	/* velocity sections */

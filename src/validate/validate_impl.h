@@ -9,4 +9,37 @@
 #include "validate/cases.def"
 #undef FC_CASE
 
+/* A sphere (D = 1, U = 1, rho = 1) in uniform flow, as the sphere cases
+ * run it (vv_ib.c): its settings and what it measured. */
+typedef struct fc_vv_sphere fc_vv_sphere;
+struct fc_vv_sphere {
+	double re, pr;
+	double dh;          /* diameter / cell size */
+	double off[3];      /* centre offset [cells] */
+	int quarter;        /* symmetry planes y = 0, z = 0 through the centre */
+	double up, down, side; /* domain extents [D] */
+	double growth;
+	int sharp;
+	int turb;           /* 1: SST k-omega */
+	int wall_ib;        /* with turb: the wall treatment at the sphere */
+	double ti, tl;      /* inlet turbulence intensity, length scale [D] */
+	/* called after the flow and the isothermal heat solve, before they
+	 * are freed (NULL: nothing) */
+	fc_status (*after)(void *user, fc_vv_sphere *sc, fc_flow *f,
+	                   const fc_ib *ib, const fc_heat_opts *ho,
+	                   const fc_heat_result *hr);
+	void *user;
+	/* results */
+	double cd, cd_surf, nu, imb;
+	double yplus;       /* mean y+ of the cells next to the sphere */
+	long cells;
+	int iters;
+	double wall_s;
+};
+
+void fc_vv_sphere_defaults(fc_vv_sphere *c, double re, double dh);
+fc_status fc_vv_sphere_run(fc_vv_sphere *sc);
+/* Whitaker's correlation for a sphere (viscosity ratio 1) */
+double fc_vv_nu_whitaker(double re, double pr);
+
 #endif

@@ -400,3 +400,375 @@ done:
 	}
 	return st;
 }
+
+/* ------------------------------------------------------------- conjugate */
+
+/* The conjugate cooling of one sphere in air (the Re 100 sphere of the
+ * sphere cases, quarter domain): before every time step the air is solved
+ * on the frozen flow with the fruit's current surface temperatures, and
+ * each triangle's h = q / (T_s - T_in) goes back to the voxel model, which
+ * conducts the heat inside the fruit. The quarter domain has symmetry
+ * planes y = 0 and z = 0 through the centre: the flux of a triangle is
+ * folded over its four mirror images. */
+typedef struct conj_ctx {
+	fc_flow *f;
+	const fc_ib *ib;
+	fc_heat_opts ho;
+	const fc_mesh *m;
+	int nt;
+	int *img;          /* 4 nt: each triangle's mirror images (itself first) */
+	double *tw, *T;    /* nt surface temperatures; the last air field */
+	double *area;      /* nt */
+	int freeze;        /* 1: solve the air but keep h (the frozen model) */
+	int solves, iters, negative;
+	double wall_s;
+	double h_first, dh_max; /* first mean h; largest |h/h_first - 1| */
+	double t_last, q_last, e_air; /* air side: time integral of the heat
+	                               * carried off [J] (trapezoidal) */
+} conj_ctx;
+
+/* Fold per-area triangle values over the mirror images. */
+static double folded(const conj_ctx *c, const double *v, int t)
+{
+	double s = 0;
+	for (int q = 0; q < 4; q++)
+		s += v[c->img[4 * t + q]];
+	return s;
+}
+
+static fc_status conj_update(void *user, double t, int n,
+                             const fc_cool_surface *s)
+{
+	conj_ctx *c = user;
+	FC_CHECK(n == 1 && s[0].ns == c->nt, FC_ERR_ARG,
+	         "sphere-conjugate: the voxel surface is not the mesh");
+	memcpy(c->tw, s[0].ts, (size_t)c->nt * sizeof *c->tw);
+	c->ho.tri_t_wall = c->tw;
+	c->ho.t_start = c->solves ? c->T : NULL;
+	fc_heat_result *hr = NULL;
+	double t0 = fc_time_now();
+	FC_TRY(fc_heat_solve(c->f, c->ib, &c->ho, &hr));
+	c->wall_s += fc_time_now() - t0;
+	c->solves++;
+	c->iters += hr->iterations;
+	const fc_grid *g = fc_flow_grid(c->f);
+	if (!c->T)
+		FC_TRY(fc_grid_alloc(g, &c->T));
+	memcpy(c->T, hr->T, g->ntot * sizeof *c->T);
+	double sq = 0, sdt = 0;
+	for (int i = 0; i < c->nt; i++) {
+		double q = folded(c, hr->tri_q, i), dT = c->tw[i] - c->ho.t_in;
+		if (fabs(dT) > 1e-12 && !c->freeze)
+			s[0].h[i] = q / dT;
+		if (s[0].h[i] < 0)
+			c->negative++;
+		sq += c->area[i] * q;
+		sdt += c->area[i] * dT;
+	}
+	double hm = sq / sdt;
+	{
+		double tmin = 1e300, tmax = -1e300, hmin = 1e300, hmax = -1e300;
+		for (int i = 0; i < c->nt; i++) {
+			tmin = fmin(tmin, c->tw[i]);
+			tmax = fmax(tmax, c->tw[i]);
+			hmin = fmin(hmin, s[0].h[i]);
+			hmax = fmax(hmax, s[0].h[i]);
+		}
+		fc_log(FC_LOG_DEBUG, "sphere-conjugate t %g: T_s %g .. %g, h %g .. "
+		       "%g, mean h %g, %d iterations", t, tmin, tmax, hmin, hmax,
+		       hm, hr->iterations);
+	}
+	if (c->solves == 1)
+		c->h_first = hm;
+	c->dh_max = fmax(c->dh_max, fabs(hm / c->h_first - 1));
+	/* the heat the air carries out of the whole domain (4 quarters), in
+	 * the air's own units (rho c_p = 1 here) */
+	double qa = 4 * hr->heat.air;
+	if (c->solves > 1)
+		c->e_air += 0.5 * (t - c->t_last) * (qa + c->q_last);
+	c->t_last = t;
+	c->q_last = qa;
+	fc_heat_result_destroy(&hr);
+	return FC_OK;
+}
+
+/* What the case measures, per solid conductivity. */
+typedef struct conj_run {
+	double ratio;            /* k_solid / k_air */
+	double bi;               /* h_iso R / k_solid */
+	double t78c[3], t78m[3]; /* conjugate, voxel with steady h, radial */
+	double thc[3];           /* half times (core) */
+	double dh_max, balance_air, balance_fruit;
+	double balance_frozen;   /* the air's heat against the fruit's, steady h */
+	double t78c_fine;        /* conjugate with dtheta / 2 (0: not run) */
+	int steps, solves, negative;
+	double wall_s;
+} conj_run;
+
+typedef struct conj_case {
+	int nrun;
+	conj_run run[4];
+	double dtheta;
+	int halve;               /* 1: also the conjugate with dtheta / 2 */
+	double nu;               /* of the isothermal sphere (4 quarters) */
+	const char *figdir;
+} conj_case;
+
+/* One coupled run (freeze: the air is solved but h stays); `balance`: the
+ * heat the air carried off against the heat the fruit lost. */
+static fc_status conj_cool(conj_ctx *c, const fc_cool_opts *o,
+                           const fc_cool_fruit *fr, double volume, int freeze,
+                           fc_cool_result **res, double *balance)
+{
+	fc_cool_opts oc = *o;
+	oc.surface_fn = conj_update;
+	oc.surface_user = c;
+	c->freeze = freeze;
+	c->solves = c->iters = c->negative = 0;
+	c->wall_s = c->dh_max = c->e_air = 0;
+	FC_TRY(fc_cool_run(&oc, 1, fr, res));
+	/* the coupling was called once more at the end: e_air covers the run
+	 * (no evaporation, no respiration: all the heat is convective) */
+	double lost = (*res)->fruit[0].heat_removed;
+	*balance = fabs(c->e_air - lost) / lost;
+	(void)volume;
+	fc_log(FC_LOG_INFO, "sphere-conjugate (%s h): %d air solves, %d "
+	       "iterations, %.1f s; mean h moved %.2f %%", freeze ? "frozen" :
+	       "coupled", c->solves, c->iters, c->wall_s, 100 * c->dh_max);
+	return FC_OK;
+}
+
+static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
+                            const fc_ib *ib, const fc_heat_opts *ho,
+                            const fc_heat_result *hr)
+{
+	conj_case *cc = user;
+	fc_status st = FC_OK;
+	conj_ctx c;
+	memset(&c, 0, sizeof c);
+	fc_cool_result *res[3] = {NULL, NULL, NULL};
+	double *hiso = NULL;
+	c.f = f;
+	c.ib = ib;
+	c.ho = *ho;
+	/* a step moves the temperatures by ~dtheta: the flows to 1e-6 are
+	 * ample (as the study's coupling) */
+	c.ho.qtol = fmax(ho->qtol, 1e-6);
+	c.ho.tol = fmax(ho->tol, 1e-8);
+	c.m = fc_ib_body_mesh(ib, 0);
+	c.nt = c.m->nt;
+	cc->nu = sc->nu;
+	c.img = fc_malloc(4 * (size_t)c.nt, sizeof *c.img);
+	c.tw = fc_calloc((size_t)c.nt, sizeof *c.tw);
+	hiso = fc_calloc((size_t)c.nt, sizeof *hiso);
+	FC_CHECK_GOTO(st, c.img && c.tw && hiso, FC_ERR_NOMEM, done,
+	              "out of memory");
+	FC_TRY_GOTO(st, tri_areas(c.m, &c.area), done);
+	{
+		/* mirror images by the nearest centroid: the icosphere is
+		 * symmetric about the coordinate planes through its centre */
+		fc_vec3 *ce = fc_malloc((size_t)c.nt, sizeof *ce);
+		FC_CHECK_GOTO(st, ce, FC_ERR_NOMEM, done, "out of memory");
+		fc_mass_props mp;
+		FC_TRY_GOTO(st, fc_mesh_mass_props(c.m, &mp), done);
+		for (int t = 0; t < c.nt; t++) {
+			const int *v = c.m->t + 3 * t;
+			fc_vec3 x = fc_v3_add(fc_v3_add(c.m->v[v[0]], c.m->v[v[1]]),
+			                      c.m->v[v[2]]);
+			ce[t] = fc_v3_sub(fc_v3_scale(x, 1.0 / 3), mp.centroid);
+		}
+		double worst = 0;
+		for (int t = 0; t < c.nt; t++)
+			for (int q = 0; q < 4; q++) {
+				fc_vec3 x = fc_v3(ce[t].x, q & 1 ? -ce[t].y : ce[t].y,
+				                  q & 2 ? -ce[t].z : ce[t].z);
+				double bd = 1e300;
+				int best = t;
+				for (int u = 0; u < c.nt && q; u++) {
+					double d = fc_v3_norm2(fc_v3_sub(ce[u], x));
+					if (d < bd) {
+						bd = d;
+						best = u;
+					}
+				}
+				c.img[4 * t + q] = best;
+				if (q)
+					worst = fmax(worst, sqrt(bd));
+			}
+		fc_free(ce);
+		FC_CHECK_GOTO(st, worst < 1e-9, FC_ERR_ARG, done,
+		              "sphere-conjugate: the sphere's mesh is not "
+		              "symmetric (%g)", worst);
+	}
+	/* the steady h of the isothermal fruit, folded (t_fruit - t_in = 1) */
+	double dT0 = ho->t_fruit - ho->t_in;
+	for (int t = 0; t < c.nt; t++)
+		hiso[t] = folded(&c, hr->tri_q, t) / dT0;
+	double hmean = 0, A = 0;
+	for (int t = 0; t < c.nt; t++) {
+		hmean += c.area[t] * hiso[t];
+		A += c.area[t];
+	}
+	hmean /= A;
+	fc_mass_props mp;
+	FC_TRY_GOTO(st, fc_mesh_mass_props(c.m, &mp), done);
+	double R = cbrt(3 * mp.volume / (4 * FC_PI));
+	for (int k = 0; k < cc->nrun; k++) {
+		conj_run *cr = &cc->run[k];
+		fc_cool_opts o;
+		quiet_opts(&o, FC_COOL_VOXEL);
+		o.k = cr->ratio * ho->k;
+		/* apple flesh / air volumetric heat capacity ~ 3.1e6 / 1.3e3 */
+		o.rho = 2400;
+		o.cp = ho->cp;
+		o.t_initial = ho->t_fruit;
+		o.t_air = ho->t_in;
+		o.theta_end = 0.11;
+		o.t_max = 1e9;
+		o.dt_max = 1e9;
+		o.dtheta = cc->dtheta;
+		o.voxel_n = 24;
+		cr->bi = hmean * R / o.k;
+		fc_cool_fruit fr;
+		fc_cool_fruit_init(&fr);
+		fr.id = 1;
+		fr.mesh = c.m;
+		fr.ntri = c.nt;
+		fr.tri_h = hiso;
+		fr.tri_area = c.area;
+		fr.centre = mp.centroid;
+		/* 1: the documented approximation, local steady h (voxel); the
+		 * air is solved on its surface temperatures too, to measure how
+		 * far its heat flow is from what the air actually takes */
+		FC_TRY_GOTO(st, conj_cool(&c, &o, &fr, mp.volume, 1, &res[1],
+		                          &cr->balance_frozen), done);
+		/* 2: the study's default, mean steady h (radial) */
+		o.model = FC_COOL_RADIAL;
+		FC_TRY_GOTO(st, fc_cool_run(&o, 1, &fr, &res[2]), done);
+		o.model = FC_COOL_VOXEL;
+		/* 0: conjugate */
+		double t0 = fc_time_now();
+		FC_TRY_GOTO(st, conj_cool(&c, &o, &fr, mp.volume, 0, &res[0],
+		                          &cr->balance_air), done);
+		cr->wall_s = fc_time_now() - t0;
+		for (int q = 0; q < 3; q++) {
+			cr->t78c[q] = res[q]->fruit[0].t_78_core;
+			cr->t78m[q] = res[q]->fruit[0].t_78_mean;
+			cr->thc[q] = res[q]->fruit[0].t_half_core;
+		}
+		cr->balance_fruit = res[0]->balance_error_total;
+		cr->dh_max = c.dh_max;
+		cr->steps = res[0]->steps;
+		cr->solves = c.solves;
+		cr->negative = c.negative;
+		if (cc->halve) {
+			/* the lag of the coupling (h from the start of each step) */
+			fc_cool_opts o2 = o;
+			o2.dtheta = 0.5 * o.dtheta;
+			fc_cool_result *rf = NULL;
+			double bf;
+			FC_TRY_GOTO(st, conj_cool(&c, &o2, &fr, mp.volume, 0, &rf, &bf),
+			            done);
+			cr->t78c_fine = rf->fruit[0].t_78_core;
+			fc_cool_result_destroy(&rf);
+		}
+		fc_log(FC_LOG_INFO,
+		       "sphere-conjugate k_s/k_a %g, Bi %.3f: t_7/8 core %.1f "
+		       "(conjugate) %.1f (voxel, steady h) %.1f (radial); %d steps; "
+		       "air balance %.2e (steady h: %.2e), %.1f s",
+		       cr->ratio, cr->bi, cr->t78c[0], cr->t78c[1], cr->t78c[2],
+		       cr->steps, cr->balance_air, cr->balance_frozen, cr->wall_s);
+		if (cc->figdir) {
+			char name[64], title[128];
+			snprintf(name, sizeof name, "conjugate_Bi%.2g", cr->bi);
+			snprintf(title, sizeof title,
+			         "sphere in air, Re 100, Bi = %.2g: conjugate and "
+			         "steady h (voxel)", cr->bi);
+			FC_TRY_GOTO(st, theta_figure(cc->figdir, name, title, res[0],
+			                             "conjugate", res[1],
+			                             "steady h", 0, 0, 0),
+			            done);
+		}
+		for (int q = 0; q < 3; q++)
+			fc_cool_result_destroy(&res[q]);
+	}
+done:
+	for (int q = 0; q < 3; q++)
+		fc_cool_result_destroy(&res[q]);
+	fc_free(c.img);
+	fc_free(c.tw);
+	fc_free(c.area);
+	fc_grid_free(&c.T);
+	fc_free(hiso);
+	return st;
+}
+
+/* Run the case for the solid conductivities in cc on D/h `dh` and check. */
+static fc_status conjugate_check(fc_vv_report *r, conj_case *cc, double dh)
+{
+	cc->figdir = r->workdir;
+	fc_vv_sphere sc;
+	fc_vv_sphere_defaults(&sc, 100, dh);
+	sc.after = conj_after;
+	sc.user = cc;
+	FC_TRY(fc_vv_sphere_run(&sc));
+	for (int k = 0; k < cc->nrun; k++) {
+		const conj_run *cr = &cc->run[k];
+		char q[128];
+		/* the coupling is consistent: what leaves the fruit is what the
+		 * air carries away */
+		snprintf(q, sizeof q, "Bi%.2g_air_vs_fruit_heat", cr->bi);
+		fc_vv_check(r, q, cr->balance_air, 0.01, 0, FC_VV_MAX);
+		/* the study's model (radial, mean steady h) against the
+		 * conjugate cooling: within the radial model's documented
+		 * envelope (cool-nonuniform, 8 %) */
+		snprintf(q, sizeof q, "Bi%.2g_radial_vs_conjugate_t78_core",
+		         cr->bi);
+		fc_vv_check(r, q, fabs(cr->t78c[2] / cr->t78c[0] - 1), 0.08, 0,
+		            FC_VV_MAX);
+		snprintf(q, sizeof q, "Bi%.2g_radial_vs_conjugate_t78_mean",
+		         cr->bi);
+		fc_vv_check(r, q, fabs(cr->t78m[2] / cr->t78m[0] - 1), 0.08, 0,
+		            FC_VV_MAX);
+		/* the local steady h (voxel) is further off; its error is what
+		 * its heat flow misses of the air's (the frozen run's air
+		 * balance): the two agree within a quarter */
+		snprintf(q, sizeof q,
+		         "Bi%.2g_steady_local_h_t78_core_error_vs_its_heat_flow_error",
+		         cr->bi);
+		fc_vv_check(r, q, fabs(cr->t78c[1] / cr->t78c[0] - 1),
+		            cr->balance_frozen, 0.25, FC_VV_REL);
+		if (cr->t78c_fine > 0) {
+			snprintf(q, sizeof q, "Bi%.2g_conjugate_t78_core_dtheta_halved",
+			         cr->bi);
+			fc_vv_check(r, q, fabs(cr->t78c_fine / cr->t78c[0] - 1), 0.005,
+			            0, FC_VV_MAX);
+		}
+	}
+	return FC_OK;
+}
+
+fc_status fc_vv_cool_conjugate(fc_vv_report *r, const fc_vv_opts *o)
+{
+	(void)o;
+	conj_case cc;
+	memset(&cc, 0, sizeof cc);
+	cc.nrun = 1;
+	cc.run[0].ratio = 3.5; /* Bi ~ 1 */
+	cc.dtheta = 0.01;
+	return conjugate_check(r, &cc, 16);
+}
+
+fc_status fc_vv_cool_conjugate_grids(fc_vv_report *r, const fc_vv_opts *o)
+{
+	(void)o;
+	conj_case cc;
+	memset(&cc, 0, sizeof cc);
+	cc.nrun = 3;
+	cc.run[0].ratio = 18;  /* apple flesh / air: Bi ~ 0.2 */
+	cc.run[1].ratio = 3.5; /* Bi ~ 1 */
+	cc.run[2].ratio = 0.875; /* Bi ~ 4 */
+	cc.dtheta = 0.01;
+	cc.halve = 1;
+	return conjugate_check(r, &cc, 24);
+}

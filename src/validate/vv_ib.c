@@ -62,27 +62,8 @@ static double env_double(const char *name, double def)
 	return v && *v ? atof(v) : def;
 }
 
-/* One sphere run and what it measured. */
-typedef struct sphere_case {
-	double re, pr;
-	double dh;          /* diameter / cell size */
-	double off[3];      /* centre offset [cells] */
-	int quarter;        /* symmetry planes y = 0, z = 0 through the centre */
-	double up, down, side; /* domain extents [D] */
-	double growth;
-	int sharp;
-	int turb;           /* 1: SST k-omega */
-	int wall_ib;        /* with turb: the wall treatment at the sphere */
-	double ti, tl;      /* inlet turbulence intensity, length scale [D] */
-	/* results */
-	double cd, cd_surf, nu, imb;
-	double yplus;       /* mean y+ of the cells next to the sphere */
-	long cells;
-	int iters;
-	double wall_s;
-} sphere_case;
 
-static fc_status sphere_run(sphere_case *sc)
+fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 {
 	const double D = 1, U = 1, rho = 1;
 	double h = D / sc->dh;
@@ -208,6 +189,8 @@ static fc_status sphere_run(sphere_case *sc)
 	sc->nu = hr->heat.fruit / (qarea * FC_PI * D * D * 1.0) * D / ho.k;
 	sc->imb = hr->heat.imbalance;
 	sc->wall_s = fc_time_now() - t0;
+	if (sc->after)
+		FC_TRY_GOTO(s, sc->after(sc->user, sc, f, ib, &ho, hr), done);
 	fc_log(FC_LOG_INFO,
 	       "sphere Re %g D/h %g off %g %g %g: %ld cells, %d it, Cd %.4f "
 	       "(surface %.4f), Nu %.4f, heat imbalance %.2e, %.1f s",
@@ -233,12 +216,12 @@ static double cd_schiller(double re)
 	return 24 / re * (1 + 0.15 * pow(re, 0.687));
 }
 
-static double nu_whitaker(double re, double pr)
+double fc_vv_nu_whitaker(double re, double pr)
 {
 	return 2 + (0.4 * sqrt(re) + 0.06 * pow(re, 2.0 / 3)) * pow(pr, 0.4);
 }
 
-static void sphere_defaults(sphere_case *c, double re, double dh)
+void fc_vv_sphere_defaults(fc_vv_sphere *c, double re, double dh)
 {
 	memset(c, 0, sizeof *c);
 	c->re = re;
@@ -257,13 +240,13 @@ static void sphere_defaults(sphere_case *c, double re, double dh)
 static fc_status sphere_check(fc_vv_report *r, double re, double cd_ref,
                               const char *cd_what)
 {
-	sphere_case c;
-	sphere_defaults(&c, re, env_double("FC_VV_SPHERE_DH", 24));
-	FC_TRY(sphere_run(&c));
+	fc_vv_sphere c;
+	fc_vv_sphere_defaults(&c, re, env_double("FC_VV_SPHERE_DH", 24));
+	FC_TRY(fc_vv_sphere_run(&c));
 	char q[96];
 	snprintf(q, sizeof q, "Cd_vs_%s", cd_what);
 	fc_vv_check(r, q, c.cd, cd_ref, 0.03, FC_VV_REL);
-	fc_vv_check(r, "Nu_vs_Whitaker", c.nu, nu_whitaker(re, c.pr), 0.05,
+	fc_vv_check(r, "Nu_vs_Whitaker", c.nu, fc_vv_nu_whitaker(re, c.pr), 0.05,
 	            FC_VV_REL);
 	fc_vv_check(r, "heat_imbalance", fabs(c.imb), 1e-3, 0, FC_VV_MAX);
 	return FC_OK;
@@ -529,14 +512,14 @@ fc_status fc_vv_ib_sphere_offset(fc_vv_report *r, const fc_vv_opts *o)
 	const double shifts[3][3] = {{0, 0, 0}, {0.5, 0, 0}, {0.23, 0.41, 0.17}};
 	double cd[3], nu[3];
 	for (int q = 0; q < 3; q++) {
-		sphere_case c;
-		sphere_defaults(&c, 100, dh);
+		fc_vv_sphere c;
+		fc_vv_sphere_defaults(&c, 100, dh);
 		c.quarter = 0;
 		c.up = 3;
 		c.down = 6;
 		c.side = 3;
 		memcpy(c.off, shifts[q], sizeof c.off);
-		FC_TRY(sphere_run(&c));
+		FC_TRY(fc_vv_sphere_run(&c));
 		cd[q] = c.cd;
 		nu[q] = c.nu;
 	}
@@ -555,9 +538,9 @@ fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
 	const double dh[3] = {12, 18, 27}; /* refinement ratio 1.5 */
 	double cd[3], nu[3];
 	for (int q = 0; q < 3; q++) {
-		sphere_case c;
-		sphere_defaults(&c, 100, dh[q]);
-		FC_TRY(sphere_run(&c));
+		fc_vv_sphere c;
+		fc_vv_sphere_defaults(&c, 100, dh[q]);
+		FC_TRY(fc_vv_sphere_run(&c));
 		cd[q] = c.cd;
 		nu[q] = c.nu;
 	}
@@ -575,9 +558,9 @@ fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
 	            FC_VV_MIN);
 	fc_vv_check(r, "Cd_extrapolated_vs_1.09", cde, 1.09, 0.03, FC_VV_REL);
 	fc_vv_check(r, "Nu_extrapolated_vs_Whitaker", nue,
-	            nu_whitaker(100, 0.7362), 0.05, FC_VV_REL);
+	            fc_vv_nu_whitaker(100, 0.7362), 0.05, FC_VV_REL);
 	fc_vv_check(r, "Cd_finest_vs_1.09", cd[2], 1.09, 0.03, FC_VV_REL);
-	fc_vv_check(r, "Nu_finest_vs_Whitaker", nu[2], nu_whitaker(100, 0.7362),
+	fc_vv_check(r, "Nu_finest_vs_Whitaker", nu[2], fc_vv_nu_whitaker(100, 0.7362),
 	            0.05, FC_VV_REL);
 	return FC_OK;
 }
@@ -591,20 +574,20 @@ static fc_status sphere_turbulent(fc_vv_report *r, const double dh[2])
 	const double re = env_double("FC_VV_TURB_RE", 3000);
 	double nu[2], yp[2], cd[2];
 	for (int q = 0; q < 2; q++) {
-		sphere_case c;
-		sphere_defaults(&c, re, env_double(q ? "FC_VV_TURB_DH1" : "FC_VV_TURB_DH0",
+		fc_vv_sphere c;
+		fc_vv_sphere_defaults(&c, re, env_double(q ? "FC_VV_TURB_DH1" : "FC_VV_TURB_DH0",
 		                                   dh[q]));
 		c.turb = 1;
 		c.wall_ib = (int)env_double("FC_VV_TURB_WALL_IB", 1);
 		c.ti = 0.05;
 		c.tl = env_double("FC_VV_TURB_LEN", 0.1);
-		FC_TRY(sphere_run(&c));
+		FC_TRY(fc_vv_sphere_run(&c));
 		nu[q] = c.nu;
 		yp[q] = c.yplus;
 		cd[q] = c.cd;
 		char name[64];
 		snprintf(name, sizeof name, "Nu_vs_Whitaker_Dh%g", dh[q]);
-		fc_vv_check(r, name, c.nu, nu_whitaker(re, c.pr), 0.10, FC_VV_REL);
+		fc_vv_check(r, name, c.nu, fc_vv_nu_whitaker(re, c.pr), 0.10, FC_VV_REL);
 		snprintf(name, sizeof name, "heat_imbalance_Dh%g", dh[q]);
 		fc_vv_check(r, name, fabs(c.imb), 1e-3, 0, FC_VV_MAX);
 	}

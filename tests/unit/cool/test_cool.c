@@ -205,6 +205,58 @@ static void test_params_and_errors(void **state)
 	fc_error_clear();
 }
 
+/* The coupling callback: called before every step with the surface; an h
+ * it writes is used (a callback doubling h from the start cools as a run
+ * with twice the h), and its error stops the run. */
+typedef struct cb_state {
+	int calls;
+	double factor, last_t;
+	fc_status fail_at; /* FC_OK: never; otherwise fail on the 3rd call */
+} cb_state;
+
+static fc_status cb_scale(void *user, double t, int n,
+                          const fc_cool_surface *s)
+{
+	cb_state *c = user;
+	assert_int_equal(n, 1);
+	assert_true(t >= c->last_t);
+	c->last_t = t;
+	if (++c->calls == 3 && c->fail_at != FC_OK)
+		return FC_FAIL(c->fail_at, "coupling failed");
+	assert_int_equal(s[0].ns, 1);
+	assert_true(s[0].ts[0] <= 20 + 1e-9);
+	if (c->calls == 1)
+		s[0].h[0] *= c->factor;
+	return FC_OK;
+}
+
+static void test_surface_callback(void **state)
+{
+	(void)state;
+	fc_cool_fruit f1 = sphere_fruit(0.04, 15, 0, 1);
+	fc_cool_fruit f2 = sphere_fruit(0.04, 30, 0, 1);
+	fc_cool_opts o;
+	plain_opts(&o);
+	fc_cool_result *r1, *r2;
+	cb_state c = {0, 2.0, 0, FC_OK};
+	o.surface_fn = cb_scale;
+	o.surface_user = &c;
+	assert_int_equal(fc_cool_run(&o, 1, &f1, &r1), FC_OK);
+	assert_int_equal(c.calls, r1->steps + 1); /* and once at the end */
+	plain_opts(&o);
+	assert_int_equal(fc_cool_run(&o, 1, &f2, &r2), FC_OK);
+	FC_ASSERT_CLOSE(r1->fruit[0].t_78_core, r2->fruit[0].t_78_core, 1e-9, 0);
+	assert_true(r1->balance_error_total < 1e-3);
+	fc_cool_result_destroy(&r1);
+	fc_cool_result_destroy(&r2);
+	c = (cb_state){0, 1.0, 0, FC_ERR_DIVERGED};
+	o.surface_fn = cb_scale;
+	o.surface_user = &c;
+	assert_int_equal(fc_cool_run(&o, 1, &f1, &r1), FC_ERR_DIVERGED);
+	assert_null(r1);
+	fc_error_clear();
+}
+
 /* A failing allocation anywhere in a voxel run is reported, not leaked. */
 static void test_alloc_failure(void **state)
 {
@@ -286,6 +338,7 @@ int main(void)
 		cmocka_unit_test(test_box_and_outputs),
 		cmocka_unit_test(test_air_balance_evaporation),
 		cmocka_unit_test(test_params_and_errors),
+		cmocka_unit_test(test_surface_callback),
 		cmocka_unit_test(test_alloc_failure),
 		cmocka_unit_test(test_threads),
 	};

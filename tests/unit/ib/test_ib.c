@@ -180,6 +180,101 @@ static void test_psat(void **state)
 	FC_ASSERT_CLOSE(fc_heat_vapour_density(1, 20), 0.01729, 0.005, 0);
 }
 
+/* Heat on a sphere with a per-triangle wall temperature: a uniform one
+ * reproduces the isothermal solve, the solution is linear in the wall
+ * excess (superposition of two non-uniform patterns), and a warm start
+ * converges to the same fluxes. Pure conduction to an inlet face (no
+ * flow). */
+static void heat_run(fc_flow *f, const fc_ib *ib, const double *tw,
+                     const double *start, fc_heat_result **hr)
+{
+	fc_heat_opts ho;
+	fc_heat_opts_default(&ho);
+	ho.vapour = tw ? 0 : 1;
+	ho.t_in = 0;
+	ho.t_fruit = 1;
+	ho.tol = 1e-12;
+	ho.qtol = 1e-12;
+	ho.max_iter = 4000;
+	ho.tri_t_wall = tw;
+	ho.t_start = start;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, hr));
+}
+
+static void test_heat_wall_pattern(void **state)
+{
+	(void)state;
+	fc_grid *g = cube_grid(16, -1, 2);
+	fc_flow_opts fo;
+	fc_flow_opts_default(&fo);
+	fo.bc[0][0].type = FC_BC_INLET;
+	fo.bc[0][1].type = FC_BC_OUTLET;
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &fo, &f));
+	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
+	double r = 0.45;
+	fc_ib *ib;
+	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &c, &r, NULL, &ib));
+	FC_ASSERT_OK(fc_ib_attach(ib, f));
+	const fc_mesh *m = fc_ib_body_mesh(ib, 0);
+	int nt = m->nt;
+	double *tu = fc_calloc((size_t)nt, sizeof *tu);
+	double *ta = fc_calloc((size_t)nt, sizeof *ta);
+	double *tb = fc_calloc((size_t)nt, sizeof *tb);
+	double *tab = fc_calloc((size_t)nt, sizeof *tab);
+	assert_non_null(tu && ta && tb && tab);
+	for (int t = 0; t < nt; t++) {
+		fc_vec3 n = fc_mesh_tri_normal(m, t);
+		tu[t] = 1;
+		ta[t] = 1 + 0.5 * n.x;
+		tb[t] = 0.3 - 0.2 * n.y * n.z;
+		tab[t] = ta[t] + tb[t];
+	}
+	fc_heat_result *h0, *hu, *ha, *hb, *hab, *hw;
+	heat_run(f, ib, NULL, NULL, &h0);
+	heat_run(f, ib, tu, NULL, &hu);
+	/* uniform: the isothermal result, triangle by triangle */
+	FC_ASSERT_CLOSE(hu->q, h0->q, 1e-10, 0);
+	FC_ASSERT_CLOSE(hu->h_mean, h0->h_mean, 1e-10, 0);
+	for (int t = 0; t < nt; t++)
+		FC_ASSERT_CLOSE(hu->tri_q[t], h0->tri_q[t], 1e-9, 1e-12);
+	/* superposition: q(a) + q(b) = q(a + b) for every triangle */
+	heat_run(f, ib, ta, NULL, &ha);
+	heat_run(f, ib, tb, NULL, &hb);
+	heat_run(f, ib, tab, NULL, &hab);
+	assert_true(ha->q > hb->q && hb->q > 0);
+	FC_ASSERT_CLOSE(ha->q + hb->q, hab->q, 1e-8, 0);
+	double qmax = 0, err = 0;
+	for (int t = 0; t < nt; t++) {
+		qmax = fmax(qmax, fabs(hab->tri_q[t]));
+		err = fmax(err, fabs(ha->tri_q[t] + hb->tri_q[t] - hab->tri_q[t]));
+	}
+	assert_true(err < 1e-7 * qmax);
+	/* the pattern matters: the hot front gives more than its mean */
+	assert_true(fabs(ha->q - hu->q) > 1e-3 * hu->q);
+	/* h per triangle against the triangle's own wall temperature */
+	for (int t = 0; t < nt; t++)
+		FC_ASSERT_CLOSE(ha->tri_h[t] * ta[t], ha->tri_q[t], 1e-12, 1e-14);
+	/* a warm start from another field converges to the same */
+	heat_run(f, ib, ta, hb->T, &hw);
+	FC_ASSERT_CLOSE(hw->q, ha->q, 1e-8, 0);
+	/* the balance holds with the pattern */
+	assert_true(fabs(ha->heat.imbalance) < 1e-6);
+	fc_heat_result_destroy(&h0);
+	fc_heat_result_destroy(&hu);
+	fc_heat_result_destroy(&ha);
+	fc_heat_result_destroy(&hb);
+	fc_heat_result_destroy(&hab);
+	fc_heat_result_destroy(&hw);
+	fc_free(tu);
+	fc_free(ta);
+	fc_free(tb);
+	fc_free(tab);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -188,6 +283,7 @@ int main(void)
 		cmocka_unit_test(test_small_hole),
 		cmocka_unit_test(test_touching),
 		cmocka_unit_test(test_psat),
+		cmocka_unit_test(test_heat_wall_pattern),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
