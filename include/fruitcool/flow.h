@@ -404,6 +404,12 @@ typedef struct fc_flow_scalar_opts {
 	const double *source;  /**< optional cell field S [units kg m^-3 s^-1] */
 	fc_status (*hook)(void *user, fc_flow *f, fc_flow_eq *eq);
 	void *user;
+	/** 1: drop the continuity sink of cells with a net mass inflow
+	 * (a_P = sum of the neighbours' coefficients there), which keeps
+	 * the maximum principle on a flow that does not conserve mass yet,
+	 * at the price of conservation by the size of its continuity error;
+	 * 0 (default): the conservative form. */
+	int bounded;
 } fc_flow_scalar_opts;
 
 /** Defaults: Γ = 0, automatic boundaries (value 0), relax 1, 4 sweeps,

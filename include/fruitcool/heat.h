@@ -142,6 +142,11 @@ typedef struct fc_heat_result {
 	double *hist_count;  /**< relative frequency by triangle count */
 	int iterations;
 	double res_t, res_v; /**< final residuals */
+	/** 1: the conservative solve was unbounded on this flow (its mass
+	 * fluxes do not balance yet) and the continuity sinks were dropped
+	 * (fc_flow_scalar_opts.bounded): the balances then carry the flow's
+	 * continuity error */
+	int bounded;
 	double *T;           /**< cell temperature [°C] (grid array, owned) */
 	double *rhov;        /**< cell vapour density [kg m^-3] (NULL without vapour) */
 } fc_heat_result;

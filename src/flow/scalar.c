@@ -67,6 +67,28 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 	fc_flow_assemble_transport(f, &f->geo[3], phi, o->gamma_field,
 	                           o->gamma, o->scheme, lo, hi);
 	fc_flow_fold_scalar(f, o, phi, lo, hi);
+	if (o->bounded) {
+		/* boundedness on a flow whose fluxes do not balance yet: a cell
+		 * with a net mass inflow would have a_P below the sum of its
+		 * neighbours' coefficients, and the steady scalar no bounded
+		 * solution (the mass that vanishes there keeps bringing heat).
+		 * Its continuity sink is dropped: the equation becomes
+		 * div(rho u phi) - phi div(rho u) = ... there, which keeps the
+		 * maximum principle and changes nothing where the flow
+		 * conserves mass. (Before the hook: an immersed link's wall
+		 * term then adds to a dominant row.) */
+		double *ap = f->ap;
+		double *const *an = f->an;
+		for (int k = 0; k < g->n[2]; k++)
+			for (int j = 0; j < g->n[1]; j++)
+				for (int i = 0; i < g->n[0]; i++) {
+					long P = (long)FC_IDX_RAW(g, i, j, k);
+					double snb = an[0][P] + an[1][P] + an[2][P] + an[3][P] +
+					             an[4][P] + an[5][P];
+					if (ap[P] < snb)
+						ap[P] = snb;
+				}
+	}
 	if (o->source) {
 		for (int k = 0; k < g->n[2]; k++)
 			for (int j = 0; j < g->n[1]; j++)

@@ -356,6 +356,34 @@ static double link_len(const fc_grid *g, const fc_ib_link *l)
 	return g->dxc[l->axis][id[l->axis] + (l->side ? 1 : 0)];
 }
 
+/* The range of T over the fluid cells (all ranks) and where its largest
+ * value lies. */
+static void air_range(const fc_grid *g, const fc_ib *ib, const double *T,
+                      double *tmin, double *tmax, double at[3])
+{
+	const unsigned char *cls = fc_ib_cell_class(ib);
+	double lo = INFINITY, hi = -INFINITY;
+	at[0] = at[1] = at[2] = 0;
+	for (int k = 0; k < g->n[2]; k++)
+		for (int j = 0; j < g->n[1]; j++)
+			for (int i = 0; i < g->n[0]; i++) {
+				size_t P = FC_IDX(g, i, j, k);
+				if (cls && cls[P])
+					continue;
+				lo = fmin(lo, T[P]);
+				if (T[P] > hi) {
+					hi = T[P];
+					at[0] = g->xc[0][i];
+					at[1] = g->xc[1][j];
+					at[2] = g->xc[2][k];
+				}
+			}
+	double mm[2] = {-lo, hi};
+	fc_grid_max(g, mm, 2);
+	*tmin = -mm[0];
+	*tmax = mm[1];
+}
+
 fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
                         fc_heat_result **out)
 {
@@ -505,18 +533,41 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	heat_hook hv = {ib, phiw_v, lw_v, coef_v, conv, o->skin > 0 ? rho / o->skin : 0,
 	                o->wall_gamma, o->wall_user, fo->mu / (rho * o->dv)};
 	sv.user = &hv;
+	/* the bounds of the maximum principle */
+	double lo = fmin(o->t_in, tw_lo), hi = fmax(o->t_in, tw_hi);
+	double span = hi - lo, tmin, tmax, at[3];
+	int it;
+	double rt, rv, dq, qold[2];
+again:
 	if (o->t_start)
 		memcpy(r->T, o->t_start, g->ntot * sizeof *r->T);
 	else
 		fc_grid_fill(g, r->T, o->t_in);
 	if (o->vapour)
 		fc_grid_fill(g, r->rhov, phi_in_v);
-	int it;
-	double rt = 1, rv = 0, dq = 1, qold[2] = {0, 0};
+	rt = 1;
+	rv = 0;
+	dq = 1;
+	qold[0] = qold[1] = 0;
 	for (it = 0; it < o->max_iter; it++) {
 		FC_TRY_GOTO(s, fc_flow_scalar_solve(f, &st, r->T, &rt), fail);
 		if (o->vapour)
 			FC_TRY_GOTO(s, fc_flow_scalar_solve(f, &sv, r->rhov, &rv), fail);
+		int bad = !isfinite(rt) || !isfinite(rv);
+		if (!bad && (it + 1) % 50 == 0) {
+			air_range(g, ib, r->T, &tmin, &tmax, at);
+			bad = !(tmin >= lo - span && tmax <= hi + span);
+		}
+		if (bad && !st.bounded) {
+			/* the conservative form has no bounded solution where the
+			 * flow's mass fluxes do not balance: drop the sinks */
+			FC_WARN("heat: the solve is unbounded on this flow (its mass "
+			        "fluxes do not balance yet, iteration %d); solved again "
+			        "with the continuity sinks dropped: the heat balance "
+			        "then carries the flow's continuity error", it);
+			st.bounded = sv.bounded = 1;
+			goto again;
+		}
 		FC_CHECK_GOTO(s, isfinite(rt) && isfinite(rv), FC_ERR_DIVERGED, fail,
 		              "heat: the scalar solve gave NaN at iteration %d", it);
 		/* the normalised residual alone stops too early where diffusion
@@ -542,38 +593,32 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		}
 	}
 	r->iterations = it;
+	r->bounded = st.bounded;
 	r->res_t = rt;
 	r->res_v = rv;
-	{
-		/* the maximum principle: a bounded solution lies between the
-		 * inlet and the fruit temperature; outside it the flow under
-		 * it was not converged enough (or the scheme not bounded) */
-		double lo = fmin(o->t_in, tw_lo), hi = fmax(o->t_in, tw_hi);
-		double span = hi - lo, tmin = INFINITY, tmax = -INFINITY;
-		const unsigned char *cls = fc_ib_cell_class(ib);
-		for (int k = 0; k < g->n[2]; k++)
-			for (int j = 0; j < g->n[1]; j++)
-				for (int i = 0; i < g->n[0]; i++) {
-					size_t P = FC_IDX(g, i, j, k);
-					if (cls && cls[P])
-						continue;
-					tmin = fmin(tmin, r->T[P]);
-					tmax = fmax(tmax, r->T[P]);
-				}
-		double mm[2] = {-tmin, tmax};
-		fc_grid_max(g, mm, 2);
-		tmin = -mm[0];
-		tmax = mm[1];
-		if (!(tmin >= lo - 0.05 * span && tmax <= hi + 0.05 * span))
-			FC_WARN("heat: the air temperature overshoots [%g, %g] degC "
-			        "(%.3g .. %.3g) in a few cells", lo, hi, tmin, tmax);
-		FC_CHECK_GOTO(s, tmin >= lo - span && tmax <= hi + span,
-		              FC_ERR_DIVERGED, fail,
-		              "heat: the air temperature left [%g, %g] degC (%.3g .. "
-		              "%.3g): the flow under it is not converged enough "
-		              "(raise flow.max_iter)",
-		              lo, hi, tmin, tmax);
+	/* the maximum principle: a bounded solution lies between the inlet
+	 * and the fruit temperatures; outside it the flow under it was not
+	 * converged enough (or the scheme not bounded) */
+	air_range(g, ib, r->T, &tmin, &tmax, at);
+	if (!(tmin >= lo - 0.05 * span && tmax <= hi + 0.05 * span) &&
+	    !st.bounded) {
+		FC_WARN("heat: the solution left [%g, %g] degC (%.3g .. %.3g) on "
+		        "this flow; solved again with the continuity sinks "
+		        "dropped: the heat balance then carries the flow's "
+		        "continuity error", lo, hi, tmin, tmax);
+		st.bounded = sv.bounded = 1;
+		goto again;
 	}
+	if (!(tmin >= lo - 0.05 * span && tmax <= hi + 0.05 * span))
+		FC_WARN("heat: the air temperature overshoots [%g, %g] degC "
+		        "(%.3g .. %.3g; the highest at x, y, z = %.4g, %.4g, %.4g m)",
+		        lo, hi, tmin, tmax, at[0], at[1], at[2]);
+	FC_CHECK_GOTO(s, tmin >= lo - span && tmax <= hi + span, FC_ERR_DIVERGED,
+	              fail,
+	              "heat: the air temperature left [%g, %g] degC (%.3g .. "
+	              "%.3g): the flow under it is not converged enough (raise "
+	              "flow.max_iter)",
+	              lo, hi, tmin, tmax);
 	if (rt >= o->tol || rv >= o->tol || dq >= o->qtol)
 		FC_WARN("heat: not converged in %d iterations (residuals %.2e, "
 		        "%.2e, change of the fruit's flows %.2e)", it, rt, rv, dq);

@@ -178,6 +178,7 @@ fc_status fc_turb_walls_build(fc_turb *t, const double *wall_distance)
 						w->a = a;
 						w->s = s;
 						w->box = box;
+						w->imm = 0; /* fc_turb_attach_ib may set it */
 						w->y = 0.5 * g->dx[a][id[a]];
 						w->utau = 0;
 					}

@@ -275,6 +275,62 @@ static void test_heat_wall_pattern(void **state)
 	fc_grid_destroy(&g);
 }
 
+/* A flow whose mass fluxes do not balance (a sink in the middle of the
+ * stream): the conservative steady heat equation has no bounded solution
+ * there; the solve detects it, drops the continuity sinks and stays
+ * within the maximum principle. */
+static void test_heat_unbalanced_flow(void **state)
+{
+	(void)state;
+	fc_grid *g = cube_grid(16, -1, 2);
+	fc_flow_opts fo;
+	fc_flow_opts_default(&fo);
+	fo.bc[0][0].type = FC_BC_INLET;
+	fo.bc[0][0].vel[0] = 1;
+	fo.bc[0][1].type = FC_BC_OUTLET;
+	fo.init[0] = 1;
+	fo.mu = 1e-5;
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &fo, &f));
+	/* the x faces past the sphere carry less and less flow: every cell
+	 * there is a sink (each one would multiply the heat it receives by
+	 * 2.5 in the conservative form) */
+	double *u = fc_flow_get(f, FC_FLOW_U);
+	for (int k = 0; k < g->n[2]; k++)
+		for (int j = 0; j < g->n[1]; j++)
+			for (int i = 6; i <= g->n[0]; i++)
+				u[FC_IDX_RAW(g, i, j, k)] = pow(0.4, i - 5);
+	FC_ASSERT_OK(fc_flow_fields_changed(f));
+	fc_vec3 c = fc_v3(-0.5, 0, 0);
+	double r = 0.3;
+	fc_ib *ib;
+	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &c, &r, NULL, &ib));
+	FC_ASSERT_OK(fc_ib_attach(ib, f));
+	fc_heat_opts ho;
+	fc_heat_opts_default(&ho);
+	ho.vapour = 0;
+	ho.t_in = 0;
+	ho.t_fruit = 1;
+	ho.max_iter = 3000;
+	fc_heat_result *hr;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hr));
+	assert_int_equal(hr->bounded, 1);
+	const unsigned char *cls = fc_ib_cell_class(ib);
+	for (int k = 0; k < g->n[2]; k++)
+		for (int j = 0; j < g->n[1]; j++)
+			for (int i = 0; i < g->n[0]; i++) {
+				size_t P = FC_IDX(g, i, j, k);
+				if (cls[P])
+					continue;
+				assert_true(hr->T[P] > -1e-6 && hr->T[P] < 1 + 1e-6);
+			}
+	assert_true(hr->q > 0);
+	fc_heat_result_destroy(&hr);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -284,6 +340,7 @@ int main(void)
 		cmocka_unit_test(test_touching),
 		cmocka_unit_test(test_psat),
 		cmocka_unit_test(test_heat_wall_pattern),
+		cmocka_unit_test(test_heat_unbalanced_flow),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
