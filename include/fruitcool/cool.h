@@ -115,14 +115,17 @@ FC_API void fc_cool_fruit_init(fc_cool_fruit *f);
 /**
  * The surface of one fruit as a coupling callback sees it: `ns` elements
  * (the mesh's triangles in the voxel model, in mesh order; one element in
- * the radial model), their surface temperatures now, and their h and h_m,
- * which the callback may rewrite.
+ * the radial model), their surface temperatures now, and their h, h_m and
+ * (with air = conjugate) the air temperature each exchanges with, which
+ * the callback may rewrite: the convective flux of an element is
+ * h (T_s - ta).
  */
 typedef struct fc_cool_surface {
 	int ns;
 	const double *ts; /* [°C] */
 	double *h;        /* [W m^-2 K^-1] */
 	double *hm;       /* [m s^-1] */
+	double *ta;       /* [°C]; used with air = conjugate only */
 } fc_cool_surface;
 
 /**

@@ -89,6 +89,11 @@ typedef struct fc_heat_opts {
 	/** Temperature field to start from (a grid array, e.g. the last
 	 * solve's T): NULL starts from the inlet temperature. */
 	const double *t_start;
+	/** Called every 10 iterations with the iteration and the residuals
+	 * (a progress display); NULL: none. */
+	void (*monitor)(void *user, int iter, int max_iter, double res_t,
+	                double res_v);
+	void *monitor_user;
 } fc_heat_opts;
 
 FC_API void fc_heat_opts_default(fc_heat_opts *o);

@@ -27,6 +27,7 @@ void fc_cool_body_free(fc_cool_body *b)
 	fc_free(b->s_hm);
 	fc_free(b->s_d);
 	fc_free(b->s_ts);
+	fc_free(b->s_ta);
 	fc_free(b->a_diag);
 	fc_free(b->rhs);
 	fc_free(b->r);
@@ -56,6 +57,7 @@ static fc_status alloc_nodes(fc_cool_body *b, int nn, int ns)
 	FC_CALLOC(b->s_hm, ns);
 	FC_CALLOC(b->s_d, ns);
 	FC_CALLOC(b->s_ts, ns);
+	FC_CALLOC(b->s_ta, ns);
 	return FC_OK;
 }
 

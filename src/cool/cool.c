@@ -124,6 +124,13 @@ static double hm_eff(const fc_cool_opts *o, double hm)
 	return hm;
 }
 
+/* The air temperature element s exchanges with: the fruit's, or in the
+ * conjugate mode the element's own (set by the coupling). */
+static inline double elem_air(const fc_cool_body *b, int s)
+{
+	return b->air_elem ? b->s_ta[s] : b->t_air;
+}
+
 /* The linearised surface law of element s about its last surface
  * temperature: the flux out is g (T_node - T_eq) per unit area. */
 static void surface_law(const step_ctx *c, const fc_cool_body *b, int s,
@@ -140,7 +147,7 @@ static void surface_law(const step_ctx *c, const fc_cool_body *b, int s,
 	}
 	double hs = h + e1;
 	*g = hs / (1.0 + hs * b->s_d[s] / o->k);
-	*teq = (h * b->t_air - e0 + e1 * ts) / hs;
+	*teq = (h * elem_air(b, s) - e0 + e1 * ts) / hs;
 }
 
 /* Surface temperatures and heat flows of the current state. */
@@ -154,7 +161,7 @@ static void body_flows(const step_ctx *c, fc_cool_body *b)
 		double tn = b->T[b->s_node[s]];
 		double ts = tn - g * (tn - teq) * b->s_d[s] / o->k;
 		b->s_ts[s] = ts;
-		qc += b->s_area[s] * b->s_h[s] * (ts - b->t_air);
+		qc += b->s_area[s] * b->s_h[s] * (ts - elem_air(b, s));
 		double hme = o->evaporation ? hm_eff(o, b->s_hm[s]) : 0;
 		if (hme > 0) {
 			double flux = hme * (vapour_density(ts, o->water_activity,
@@ -384,7 +391,7 @@ static double conv_flow(const step_ctx *c, const fc_cool_body *b)
 		surface_law(c, b, s, &g, &teq);
 		double tn = b->T[b->s_node[s]];
 		double ts = tn - g * (tn - teq) * b->s_d[s] / c->o->k;
-		qc += b->s_area[s] * b->s_h[s] * (ts - b->t_air);
+		qc += b->s_area[s] * b->s_h[s] * (ts - elem_air(b, s));
 	}
 	return qc;
 }
@@ -546,8 +553,11 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 		fc_cool_body *bi = &b[i];
 		for (int j = 0; j < bi->nn; j++)
 			bi->T[j] = bi->T1[j] = bi->T2[j] = o->t_initial;
-		for (int s = 0; s < bi->ns; s++)
+		for (int s = 0; s < bi->ns; s++) {
 			bi->s_ts[s] = o->t_initial;
+			bi->s_ta[s] = o->t_air;
+		}
+		bi->air_elem = o->air == FC_COOL_AIR_CONJUGATE;
 		bi->t_air = o->t_air;
 		double alpha = o->k / (o->rho * o->cp);
 		lmin = fmin(lmin, bi->R * bi->R / alpha);
@@ -592,7 +602,7 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			 * the flows at the start of the step follow the new h */
 			for (int i = 0; i < n; i++)
 				surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h,
-				                            b[i].s_hm};
+				                            b[i].s_hm, b[i].s_ta};
 			FC_TRY_GOTO(st, o->surface_fn(o->surface_user, t, n, surf),
 			            fail);
 			for (int i = 0; i < n; i++)
@@ -701,7 +711,7 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 		/* once more at the end: the coupling sees the final surface */
 		for (int i = 0; i < n; i++)
 			surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h,
-			                            b[i].s_hm};
+			                            b[i].s_hm, b[i].s_ta};
 		FC_TRY_GOTO(st, o->surface_fn(o->surface_user, t, n, surf), fail);
 	}
 	if (o->progress)
@@ -728,6 +738,14 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 		fr->t_core_end = body_core(bi);
 		fr->t_mean_end = body_mean(bi);
 		fr->air_end = bi->t_air;
+		if (bi->air_elem) {
+			double sa = 0, a = 0;
+			for (int s = 0; s < bi->ns; s++) {
+				sa += bi->s_area[s] * bi->s_ta[s];
+				a += bi->s_area[s];
+			}
+			fr->air_end = a > 0 ? sa / a : bi->t_air;
+		}
 	}
 	/* histories, per fruit */
 	r->nt = h.nt;

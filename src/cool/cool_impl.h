@@ -30,6 +30,8 @@ typedef struct fc_cool_body {
 	int *s_node;
 	double *s_area, *s_h, *s_hm, *s_d; /* [m^2], [W/m^2K], [m/s], [m] */
 	double *s_ts;    /* surface temperature of each element [degC] */
+	double *s_ta;    /* air = conjugate: the air temperature each element
+	                  * exchanges with [degC] (NULL: t_air) */
 	int ncore;       /* nodes averaged for the core temperature */
 	int core[8];
 	double core_w[8];
@@ -37,6 +39,7 @@ typedef struct fc_cool_body {
 	double *a_diag, *rhs, *r, *z, *p, *q;
 	double mass_total, cap_total, volume, area, h_mean, R;
 	int layer;       /* slab of the air balance */
+	int air_elem;    /* 1: each element exchanges with s_ta */
 	/* running integrals and the last flows */
 	double q_conv, q_lat, q_resp, m_evap; /* [W], [W], [W], [kg/s] */
 	double e_surface, moisture;           /* [J], [kg] */

@@ -574,6 +574,8 @@ again:
 		 * dominates (a closed corner of a box): also require the heat
 		 * and vapour flows of the fruit to stay put over 10 iterations */
 		if ((it + 1) % 10 == 0) {
+			if (o->monitor)
+				o->monitor(o->monitor_user, it + 1, o->max_iter, rt, rv);
 			double qn[2] = {0, 0};
 			for (int l = 0; l < nl; l++) {
 				qn[0] += coef_t[l] * (lw_t[l] - r->T[links[l].P]) +

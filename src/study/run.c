@@ -152,6 +152,18 @@ static fc_status on_iteration(void *user, fc_flow *f, const fc_flow_iter *it)
 	return FC_OK;
 }
 
+/* The steady heat solve's progress: the bar stays where the flow left it,
+ * the text says what runs. */
+static void on_heat_iteration(void *user, int it, int max_iter, double rt,
+                              double rv)
+{
+	run_ctx *c = user;
+	char extra[320];
+	snprintf(extra, sizeof extra, "%s heat it %d/%d res %.1e", c->sp->stage,
+	         it, max_iter, fmax(rt, rv));
+	fc_progress_update(&c->sp->pr, c->sp->base + c->r->iterations, extra);
+}
+
 /* Write a section map as a small text file the report reads back. */
 static fc_status write_map(const fc_study_map *m, const char *path)
 {
@@ -299,8 +311,9 @@ static fc_status render_h(const fc_heat_result *hr, const fc_study_cfd *r,
 
 /* cooling.air = conjugate: before every step the air's heat is solved on
  * the frozen flow with every fruit's current surface temperatures, and
- * each surface element's h = q / (T_s - T_in) goes back to the cooling
- * (docs/cool.md). The vapour is not re-solved: h_m stays the steady one. */
+ * each surface element gets the air temperature that, with its steady h,
+ * gives the solved flux (docs/cool.md). The vapour is not re-solved: h_m
+ * stays the steady one. */
 typedef struct conj_study {
 	fc_flow *f;
 	const fc_ib *ib;
@@ -337,18 +350,27 @@ static fc_status conj_study_update(void *user, double t, int n,
 	c->solves++;
 	c->iters += hr->iterations;
 	memcpy(c->T, hr->T, fc_flow_grid(c->f)->ntot * sizeof *c->T);
+	/* each element keeps its steady h (at least a fifth of the box
+	 * mean: the linearisation needs a positive self-conductance) and
+	 * exchanges with the air temperature that gives the solved flux,
+	 * ta = T_s - q / h: exact at this state, and smooth in time where
+	 * q / (T_s - T_in) is not (a fruit whose surroundings become as warm
+	 * as it has q -> 0) */
+	double hf = 0.2 * h0->h_mean;
 	for (int b = 0; b < n; b++) {
 		int t0 = h0->tri_start[b], nt = h0->tri_start[b + 1] - t0;
 		if (s[b].ns == 1) {
-			/* one element: the fruit's flow over its mean difference */
-			if (fabs(s[b].ts[0] - c->ho.t_in) > 1e-12)
-				s[b].h[0] = hr->body[b].h;
+			if (s[b].h[0] < hf)
+				s[b].h[0] = hf;
+			double qa = hr->body[b].area > 0 ?
+			                    hr->body[b].q / hr->body[b].area : 0;
+			s[b].ta[0] = s[b].ts[0] - qa / s[b].h[0];
 			continue;
 		}
 		for (int q = 0; q < nt; q++) {
-			double dT = c->tw[t0 + q] - c->ho.t_in;
-			if (fabs(dT) > 1e-12)
-				s[b].h[q] = hr->tri_q[t0 + q] / dT;
+			if (s[b].h[q] < hf)
+				s[b].h[q] = hf;
+			s[b].ta[q] = c->tw[t0 + q] - hr->tri_q[t0 + q] / s[b].h[q];
 		}
 	}
 	if (c->solves > 1)
@@ -654,7 +676,10 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		ho.wall_gamma = fc_turb_ib_wall_gamma;
 		ho.wall_user = tb;
 	}
+	ho.monitor = on_heat_iteration;
+	ho.monitor_user = &c;
 	FC_TRY_GOTO(st, fc_heat_solve(f, ib, &ho, &hr), done);
+	ho.monitor = NULL;
 	r->h_avg = hr->h_mean;
 	r->q_fruit = hr->q;
 	r->vapour = hr->m;

@@ -406,8 +406,9 @@ done:
 /* The conjugate cooling of one sphere in air (the Re 100 sphere of the
  * sphere cases, quarter domain): before every time step the air is solved
  * on the frozen flow with the fruit's current surface temperatures, and
- * each triangle's h = q / (T_s - T_in) goes back to the voxel model, which
- * conducts the heat inside the fruit. The quarter domain has symmetry
+ * each triangle gets the air temperature that, with its steady h, gives
+ * the solved flux q: ta = T_s - q / h; the voxel model conducts the heat
+ * inside the fruit. The quarter domain has symmetry
  * planes y = 0 and z = 0 through the centre: the flux of a triangle is
  * folded over its four mirror images. */
 typedef struct conj_ctx {
@@ -420,6 +421,7 @@ typedef struct conj_ctx {
 	double *tw, *T;    /* nt surface temperatures; the last air field */
 	double *area;      /* nt */
 	int freeze;        /* 1: solve the air but keep h (the frozen model) */
+	double hfloor;     /* smallest h of the linearisation */
 	int solves, iters, negative;
 	double wall_s;
 	double h_first, dh_max; /* first mean h; largest |h/h_first - 1| */
@@ -458,14 +460,20 @@ static fc_status conj_update(void *user, double t, int n,
 	double sq = 0, sdt = 0;
 	for (int i = 0; i < c->nt; i++) {
 		double q = folded(c, hr->tri_q, i), dT = c->tw[i] - c->ho.t_in;
-		if (fabs(dT) > 1e-12 && !c->freeze)
-			s[0].h[i] = q / dT;
-		if (s[0].h[i] < 0)
+		if (!c->freeze) {
+			/* the steady h stays (floored: a positive self-conductance);
+			 * the element exchanges with the air temperature that gives
+			 * the solved flux */
+			if (s[0].h[i] < c->hfloor)
+				s[0].h[i] = c->hfloor;
+			s[0].ta[i] = c->tw[i] - q / s[0].h[i];
+		}
+		if (q < 0)
 			c->negative++;
 		sq += c->area[i] * q;
 		sdt += c->area[i] * dT;
 	}
-	double hm = sq / sdt;
+	double hm = sq / sdt; /* the mean h referenced to the inlet */
 	{
 		double tmin = 1e300, tmax = -1e300, hmin = 1e300, hmax = -1e300;
 		for (int i = 0; i < c->nt; i++) {
@@ -521,6 +529,7 @@ static fc_status conj_cool(conj_ctx *c, const fc_cool_opts *o,
                            fc_cool_result **res, double *balance)
 {
 	fc_cool_opts oc = *o;
+	oc.air = FC_COOL_AIR_CONJUGATE;
 	oc.surface_fn = conj_update;
 	oc.surface_user = c;
 	c->freeze = freeze;
@@ -610,6 +619,7 @@ static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
 		A += c.area[t];
 	}
 	hmean /= A;
+	c.hfloor = 0.2 * hmean;
 	fc_mass_props mp;
 	FC_TRY_GOTO(st, fc_mesh_mass_props(c.m, &mp), done);
 	double R = cbrt(3 * mp.volume / (4 * FC_PI));
