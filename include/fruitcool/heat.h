@@ -94,6 +94,9 @@ typedef struct fc_heat_opts {
 	void (*monitor)(void *user, int iter, int max_iter, double res_t,
 	                double res_v);
 	void *monitor_user;
+	/** 1: no warning when max_iter ends the solve (a caller that solves
+	 * again from this field, as the conjugate cooling does) */
+	int quiet;
 } fc_heat_opts;
 
 FC_API void fc_heat_opts_default(fc_heat_opts *o);

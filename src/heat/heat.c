@@ -621,7 +621,7 @@ again:
 	              "%.3g): the flow under it is not converged enough (raise "
 	              "flow.max_iter)",
 	              lo, hi, tmin, tmax);
-	if (rt >= o->tol || rv >= o->tol || dq >= o->qtol)
+	if (!o->quiet && (rt >= o->tol || rv >= o->tol || dq >= o->qtol))
 		FC_WARN("heat: not converged in %d iterations (residuals %.2e, "
 		        "%.2e, change of the fruit's flows %.2e)", it, rt, rv, dq);
 	/* one last assembly fills the link coefficients of the final field

@@ -409,9 +409,13 @@ static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
 		cj.f = f;
 		cj.ib = ib;
 		cj.ho = *ho;
-		/* a step moves the temperatures by ~dtheta: the fruit's flows
-		 * to 1e-6 are ample (the steady solve's 1e-9 costs ~10x) */
-		cj.ho.qtol = fmax(ho->qtol, 1e-6);
+		/* a step moves the fruit's flows by ~dtheta: settled to a
+		 * hundredth of that per 10 iterations is ample, and a solve
+		 * cut short at 300 iterations goes on at the next step from
+		 * its field (the air balance shows what it costs) */
+		cj.ho.qtol = fmax(ho->qtol, 0.01 * co.dtheta);
+		cj.ho.max_iter = 300;
+		cj.ho.quiet = 1;
 		cj.hr0 = hr;
 		cj.tw = fc_calloc((size_t)(hr->ntri_total > 0 ? hr->ntri_total : 1),
 		                  sizeof *cj.tw);

@@ -560,10 +560,13 @@ static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
 	c.f = f;
 	c.ib = ib;
 	c.ho = *ho;
-	/* a step moves the temperatures by ~dtheta: the flows to 1e-6 are
-	 * ample (as the study's coupling) */
-	c.ho.qtol = fmax(ho->qtol, 1e-6);
+	/* a step moves the flows by ~dtheta: settled to a hundredth of that
+	 * per 10 iterations is ample (as the study's coupling; dtheta 0.01
+	 * here) */
+	c.ho.qtol = fmax(ho->qtol, 1e-4);
 	c.ho.tol = fmax(ho->tol, 1e-8);
+	c.ho.max_iter = 300;
+	c.ho.quiet = 1;
 	c.m = fc_ib_body_mesh(ib, 0);
 	c.nt = c.m->nt;
 	cc->nu = sc->nu;
