@@ -406,6 +406,10 @@ static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
 		FC_CHECK(g->nranks == 1, FC_ERR_ARG,
 		         "cooling.air = conjugate runs on one rank (%d here)",
 		         g->nranks);
+		FC_WARN("cooling.air = conjugate is experimental on packed boxes: "
+		        "where the air solve of a step does not settle (pockets "
+		        "between fruit) a fruit's flux and its cooling are off; "
+		        "check the per-fruit energy balances (docs/cool.md)");
 		cj.f = f;
 		cj.ib = ib;
 		cj.ho = *ho;
