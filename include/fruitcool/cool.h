@@ -130,9 +130,11 @@ typedef struct fc_cool_surface {
 
 /**
  * Called before every time step (first at t = 0), and once after the last
- * (its h is then unused), with the surface of each of the `n` fruit: a conjugate coupling solves the air with these surface
- * temperatures and writes back h = q / (T_s - T_air) per element. Return
- * non-FC_OK to stop the run with that status.
+ * (what it writes is then unused), with the surface of each of the `n`
+ * fruit: a conjugate coupling solves the air with these surface
+ * temperatures and writes back, per element, the air temperature t_a that
+ * gives the solved flux with the element's h (air = conjugate), or a new
+ * h. Return non-FC_OK to stop the run with that status.
  */
 typedef fc_status (*fc_cool_surface_fn)(void *user, double t, int n,
                                         const fc_cool_surface *s);

@@ -446,6 +446,16 @@ static fc_status check_opts(const fc_cool_opts *o)
 	return FC_OK;
 }
 
+/* The coupling callback with every fruit's surface. */
+static fc_status surface_call(const fc_cool_opts *o, double t, int n,
+                              fc_cool_body *b, fc_cool_surface *surf)
+{
+	for (int i = 0; i < n; i++)
+		surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h, b[i].s_hm,
+		                            b[i].s_ta};
+	return o->surface_fn(o->surface_user, t, n, surf);
+}
+
 /* Box statistics over the fruit that reached 7/8. */
 static void box_stats(fc_cool_result *r)
 {
@@ -598,13 +608,9 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			goto fail;
 		}
 		if (o->surface_fn) {
-			/* the coupling refreshes h from the surface temperatures;
-			 * the flows at the start of the step follow the new h */
-			for (int i = 0; i < n; i++)
-				surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h,
-				                            b[i].s_hm, b[i].s_ta};
-			FC_TRY_GOTO(st, o->surface_fn(o->surface_user, t, n, surf),
-			            fail);
+			/* the coupling refreshes h (or t_a) from the surface
+			 * temperatures; the flows at the start of the step follow */
+			FC_TRY_GOTO(st, surface_call(o, t, n, b, surf), fail);
 			for (int i = 0; i < n; i++)
 				body_flows(&ctx, &b[i]);
 		}
@@ -707,13 +713,8 @@ fc_status fc_cool_run(const fc_cool_opts *o, int n, const fc_cool_fruit *fruit,
 			                   NULL);
 		}
 	}
-	if (o->surface_fn) {
-		/* once more at the end: the coupling sees the final surface */
-		for (int i = 0; i < n; i++)
-			surf[i] = (fc_cool_surface){b[i].ns, b[i].s_ts, b[i].s_h,
-			                            b[i].s_hm, b[i].s_ta};
-		FC_TRY_GOTO(st, o->surface_fn(o->surface_user, t, n, surf), fail);
-	}
+	if (o->surface_fn) /* once more: the coupling sees the final surface */
+		FC_TRY_GOTO(st, surface_call(o, t, n, b, surf), fail);
 	if (o->progress)
 		fc_progress_end(&prog, NULL);
 	r->steps = steps;
