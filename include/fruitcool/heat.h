@@ -168,6 +168,17 @@ typedef struct fc_heat_result {
 FC_API fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib,
                                const fc_heat_opts *o, fc_heat_result **out);
 
+/**
+ * Solve again with the wall temperature of every triangle `tri_t_wall`
+ * (as fc_heat_opts.tri_t_wall), starting from the grid field `T` and
+ * leaving the result's temperature in it: the step of a coupling that
+ * solves the air at every time step. Collective.
+ */
+FC_API fc_status fc_heat_resolve(fc_flow *f, const fc_ib *ib,
+                                 const fc_heat_opts *o,
+                                 const double *tri_t_wall, double *T,
+                                 fc_heat_result **out);
+
 /** Write all fruit surfaces with per-triangle q, h, j, h_m, h/mean and
  * body id as one .vtp file. FC_ERR_IO. */
 FC_API fc_status fc_heat_write_vtp(const fc_heat_result *r, const char *path);

@@ -768,6 +768,19 @@ fail:
 	return s;
 }
 
+fc_status fc_heat_resolve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
+                          const double *tri_t_wall, double *T,
+                          fc_heat_result **out)
+{
+	FC_CHECK(o && T && tri_t_wall, FC_ERR_ARG, "heat: missing argument");
+	fc_heat_opts oc = *o;
+	oc.tri_t_wall = tri_t_wall;
+	oc.t_start = T;
+	FC_TRY(fc_heat_solve(f, ib, &oc, out));
+	memcpy(T, (*out)->T, fc_flow_grid(f)->ntot * sizeof *T);
+	return FC_OK;
+}
+
 /* ------------------------------------------------------------------ output */
 
 fc_status fc_heat_write_vtp(const fc_heat_result *r, const char *path)

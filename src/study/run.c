@@ -340,16 +340,12 @@ static fc_status conj_study_update(void *user, double t, int n,
 		for (int q = 0; q < nt; q++)
 			c->tw[t0 + q] = s[b].ts[s[b].ns == 1 ? 0 : q];
 	}
-	c->ho.tri_t_wall = c->tw;
-	c->ho.t_start = c->T;
-	c->ho.vapour = 0;
 	fc_heat_result *hr = NULL;
 	double t1 = fc_time_now();
-	FC_TRY(fc_heat_solve(c->f, c->ib, &c->ho, &hr));
+	FC_TRY(fc_heat_resolve(c->f, c->ib, &c->ho, c->tw, c->T, &hr));
 	c->wall_s += fc_time_now() - t1;
 	c->solves++;
 	c->iters += hr->iterations;
-	memcpy(c->T, hr->T, fc_flow_grid(c->f)->ntot * sizeof *c->T);
 	/* each element keeps its steady h (at least a fifth of the box
 	 * mean: the linearisation needs a positive self-conductance) and
 	 * exchanges with the air temperature that gives the solved flux,
@@ -420,6 +416,7 @@ static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
 		cj.ho.qtol = fmax(ho->qtol, 0.01 * co.dtheta);
 		cj.ho.max_iter = 300;
 		cj.ho.quiet = 1;
+		cj.ho.vapour = 0;
 		cj.hr0 = hr;
 		cj.tw = fc_calloc((size_t)(hr->ntri_total > 0 ? hr->ntri_total : 1),
 		                  sizeof *cj.tw);

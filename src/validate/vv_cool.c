@@ -419,6 +419,7 @@ typedef struct conj_ctx {
 	int nt;
 	int *img;          /* 4 nt: each triangle's mirror images (itself first) */
 	double *tw, *T;    /* nt surface temperatures; the last air field */
+	const double *T0;  /* the isothermal solve's field */
 	double *area;      /* nt */
 	int freeze;        /* 1: solve the air but keep h (the frozen model) */
 	double hfloor;     /* smallest h of the linearisation */
@@ -445,18 +446,14 @@ static fc_status conj_update(void *user, double t, int n,
 	FC_CHECK(n == 1 && s[0].ns == c->nt, FC_ERR_ARG,
 	         "sphere-conjugate: the voxel surface is not the mesh");
 	memcpy(c->tw, s[0].ts, (size_t)c->nt * sizeof *c->tw);
-	c->ho.tri_t_wall = c->tw;
-	c->ho.t_start = c->solves ? c->T : NULL;
 	fc_heat_result *hr = NULL;
 	double t0 = fc_time_now();
-	FC_TRY(fc_heat_solve(c->f, c->ib, &c->ho, &hr));
+	if (!c->solves) /* each run starts from the isothermal fruit's field */
+		memcpy(c->T, c->T0, fc_flow_grid(c->f)->ntot * sizeof *c->T);
+	FC_TRY(fc_heat_resolve(c->f, c->ib, &c->ho, c->tw, c->T, &hr));
 	c->wall_s += fc_time_now() - t0;
 	c->solves++;
 	c->iters += hr->iterations;
-	const fc_grid *g = fc_flow_grid(c->f);
-	if (!c->T)
-		FC_TRY(fc_grid_alloc(g, &c->T));
-	memcpy(c->T, hr->T, g->ntot * sizeof *c->T);
 	double sq = 0, sdt = 0;
 	for (int i = 0; i < c->nt; i++) {
 		double q = folded(c, hr->tri_q, i), dT = c->tw[i] - c->ho.t_in;
@@ -560,6 +557,8 @@ static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
 	c.f = f;
 	c.ib = ib;
 	c.ho = *ho;
+	c.T0 = hr->T;
+	FC_TRY(fc_grid_alloc(fc_flow_grid(f), &c.T));
 	/* a step moves the flows by ~dtheta: settled to a hundredth of that
 	 * per 10 iterations is ample (as the study's coupling; dtheta 0.01
 	 * here) */
