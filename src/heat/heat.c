@@ -479,7 +479,8 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 			phiw_t[b] = sa / r->body[b].area;
 		}
 	}
-	double tw_lo = o->t_fruit, tw_hi = o->t_fruit;
+	double tw_lo = o->tri_t_wall ? (double)INFINITY : o->t_fruit;
+	double tw_hi = o->tri_t_wall ? -(double)INFINITY : o->t_fruit;
 	for (int l = 0; l < nl; l++) {
 		int b = links[l].body;
 		lw_t[l] = phiw_t[b];
@@ -487,10 +488,17 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 			lw_t[l] = kernel(&bins[b], r->tri_area + r->tri_start[b],
 			                 links[l].xw, link_len(g, &links[l]), 0, NULL,
 			                 o->tri_t_wall + r->tri_start[b]);
-		if (l == 0 || lw_t[l] < tw_lo)
-			tw_lo = lw_t[l];
-		if (l == 0 || lw_t[l] > tw_hi)
-			tw_hi = lw_t[l];
+		tw_lo = fmin(tw_lo, lw_t[l]);
+		tw_hi = fmax(tw_hi, lw_t[l]);
+	}
+	{
+		/* over all ranks: the bounds of the maximum principle below */
+		double mm[2] = {-tw_lo, tw_hi};
+		fc_grid_max(g, mm, 2);
+		tw_lo = -mm[0];
+		tw_hi = mm[1];
+		if (!(tw_lo <= tw_hi)) /* no link anywhere */
+			tw_lo = tw_hi = o->t_fruit;
 	}
 	/* diffusivities: molecular + mu_t / Pr_t, mu_t = mu_eff - mu */
 	const double *mu = fc_flow_get(f, FC_FLOW_MU);
