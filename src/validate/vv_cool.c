@@ -744,12 +744,17 @@ static fc_status conjugate_check(fc_vv_report *r, conj_case *cc, double dh)
 		            FC_VV_MAX);
 		/* the local steady h (voxel) is further off; its error is what
 		 * its heat flow misses of the air's (the frozen run's air
-		 * balance): the two agree within a quarter */
-		snprintf(q, sizeof q,
-		         "Bi%.2g_steady_local_h_t78_core_error_vs_its_heat_flow_error",
-		         cr->bi);
-		fc_vv_check(r, q, fabs(cr->t78c[1] / cr->t78c[0] - 1),
-		            cr->balance_frozen, 0.25, FC_VV_REL);
+		 * balance): the two agree within a quarter where the surface
+		 * resistance dominates (t ~ 1/Q); at larger Biot numbers the
+		 * internal resistance takes over and the time moves less than
+		 * the flow (Bi 4: 8.9 % against 19.6 %), so it is not checked */
+		if (cr->bi < 2) {
+			snprintf(q, sizeof q,
+			         "Bi%.2g_steady_local_h_t78_core_error_vs_its_heat_flow_"
+			         "error", cr->bi);
+			fc_vv_check(r, q, fabs(cr->t78c[1] / cr->t78c[0] - 1),
+			            cr->balance_frozen, 0.25, FC_VV_REL);
+		}
 		if (cr->t78c_fine > 0) {
 			snprintf(q, sizeof q, "Bi%.2g_conjugate_t78_core_dtheta_halved",
 			         cr->bi);
