@@ -150,16 +150,10 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		const fc_grid *g = fc_flow_grid(f);
 		int n;
 		const fc_ib_link *l = fc_ib_scalar_links(h->ib, &n);
-		const long st[3] = {1, g->sx, (long)g->sx * g->sy};
 		for (int q = 0; q < n; q++) {
 			long P = l[q].P;
-			int k = (int)(P / st[2]) - FC_NG;
-			int j = (int)((P % st[2]) / st[1]) - FC_NG;
-			int i = (int)(P % st[1]) - FC_NG;
-			int id[3] = {i, j, k};
-			int a = l[q].axis;
-			double A = g->dx[(a + 1) % 3][id[(a + 1) % 3]] *
-			           g->dx[(a + 2) % 3][id[(a + 2) % 3]];
+			double L, A;
+			slink_geom(g, &l[q], &L, &A);
 			double c = h->coef[q];
 			double cs = 1.0 / (1.0 / c + 1.0 / (h->skin_g * A));
 			eq->ap[P] += cs - c;
@@ -348,12 +342,9 @@ static double kernel(const tri_bins *b, const double *area, fc_vec3 xw,
 
 static double link_len(const fc_grid *g, const fc_ib_link *l)
 {
-	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
-	int k = (int)(l->P / st[2]) - FC_NG;
-	int j = (int)((l->P % st[2]) / st[1]) - FC_NG;
-	int i = (int)(l->P % st[1]) - FC_NG;
-	int id[3] = {i, j, k};
-	return g->dxc[l->axis][id[l->axis] + (l->side ? 1 : 0)];
+	double L, A;
+	slink_geom(g, l, &L, &A);
+	return L;
 }
 
 /* The range of T over the fluid cells (all ranks) and where its largest
@@ -665,7 +656,6 @@ again:
 		r->vapour.imbalance = fabs(mf) > 0 ? (mf - r->vapour.air) / mf : 0;
 	}
 	/* to the triangles */
-	double phi_w_v = o->aw * fc_heat_vapour_density(1.0, o->t_fruit) / rho;
 	for (int b = 0; b < nb; b++) {
 		double *aq = r->tri_q + r->tri_start[b];
 		double *aj = r->tri_j + r->tri_start[b];
@@ -692,11 +682,8 @@ again:
 			double a = r->tri_area[t];
 			double tw = o->tri_t_wall ? o->tri_t_wall[t] : o->t_fruit;
 			double dT = tw - o->t_in;
-			double drv = o->tri_t_wall ?
-			                     rho * (o->aw * fc_heat_vapour_density(1.0, tw) /
-			                                    rho -
-			                            phi_in_v) :
-			                     rho * (phi_w_v - phi_in_v);
+			double drv = o->aw * fc_heat_vapour_density(1.0, tw) -
+			             rho * phi_in_v;
 			r->tri_q[t] /= a > 0 ? a : 1;
 			r->tri_j[t] /= a > 0 ? a : 1;
 			r->tri_h[t] = fabs(dT) > 1e-12 ? r->tri_q[t] / dT : 0;
