@@ -371,11 +371,10 @@ static int in_list(const char *list, const char *name)
 
 /* A comment of any length as "# " lines of at most ~100 characters (the
  * INI reader has a line limit), broken at spaces. */
-static void write_comment(FILE *f, const char *a, const char *b,
-                          const char *c)
+static void write_comment(FILE *f, const char *a, const char *b)
 {
 	char buf[1024];
-	snprintf(buf, sizeof buf, "%s%s%s", a, b, c);
+	snprintf(buf, sizeof buf, "%s%s", a, b);
 	const char *s = buf;
 	while (*s) {
 		size_t n = strlen(s);
@@ -406,14 +405,14 @@ fc_status fc_params_write(const fc_params *p, FILE *f, const char *secs)
 		if (strcmp(cur, in->section)) {
 			cur = in->section;
 			fprintf(f, "\n[%s]\n", cur);
-			write_comment(f, fc_params_section_help(cur), "", "");
+			write_comment(f, fc_params_section_help(cur), "");
 		}
 		fc_params_format(p, in, val, FC_PARAM_LISTLEN);
 		char unit[96];
 		snprintf(unit, sizeof unit, " [%s]%s", in->unit,
 		         p->origin[i] == 0 ? "" :
 		         p->origin[i] == 1 ? " (case file)" : " (--set)");
-		write_comment(f, in->help, unit, "");
+		write_comment(f, in->help, unit);
 		if (in->type == FC_PT_list) {
 			if (!val[0])
 				fprintf(f, ";%s =\n", in->key);

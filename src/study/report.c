@@ -602,6 +602,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 
 	/* cooling */
 	if (p->cooling.enabled) {
+		int conj = !strcasecmp(p->cooling.air, "conjugate");
 		FC_TRY_GOTO(st,
 		            fc_report_text(rep,
 		                           "## Cooling of every fruit\n\n"
@@ -616,20 +617,21 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 		                           "surface heat flow%s.",
 		                           p->cooling.initial_temperature,
 		                           p->cooling.model,
-		                           strcasecmp(p->cooling.air, "conjugate") ?
+		                           !conj ?
 		                                   "the steady h and h_m of every "
 		                                   "surface element" :
-		                                   "an h solved with the air before "
-		                                   "every step from the fruits' "
-		                                   "surface temperatures (conjugate; "
-		                                   "h_m steady)",
-		                           strcasecmp(p->cooling.air, "conjugate") ?
-		                                   "" :
+		                                   "the steady h and h_m of every "
+		                                   "surface element, each exchanging "
+		                                   "with an air temperature solved "
+		                                   "with the air before every step "
+		                                   "from the fruits' surface "
+		                                   "temperatures (conjugate, "
+		                                   "experimental)",
+		                           !conj ? "" :
 		                                   "; air balance: heat carried off "
-		                                   "by the air against the heat lost "
-		                                   "by the fruit"),
+		                                   "by the air against the fruits' "
+		                                   "convective loss"),
 		            done);
-		int conj = !strcasecmp(p->cooling.air, "conjugate");
 		int ncol = conj ? 9 : 8;
 		const char *head[9] = {"rate", "geometry", "half time h (mean)",
 		                       "7/8 time h (mean)", "7/8 time of the box h",

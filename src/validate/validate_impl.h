@@ -39,7 +39,5 @@ struct fc_vv_sphere {
 
 void fc_vv_sphere_defaults(fc_vv_sphere *c, double re, double dh);
 fc_status fc_vv_sphere_run(fc_vv_sphere *sc);
-/* Whitaker's correlation for a sphere (viscosity ratio 1) */
-double fc_vv_nu_whitaker(double re, double pr);
 
 #endif

@@ -423,7 +423,7 @@ typedef struct conj_ctx {
 	double *area;      /* nt */
 	int freeze;        /* 1: solve the air but keep h (the frozen model) */
 	double hfloor;     /* smallest h of the linearisation */
-	int solves, iters, negative;
+	int solves, iters;
 	double wall_s;
 	double h_first, dh_max; /* first mean h; largest |h/h_first - 1| */
 	double t_last, q_last, e_air; /* air side: time integral of the heat
@@ -465,8 +465,6 @@ static fc_status conj_update(void *user, double t, int n,
 				s[0].h[i] = c->hfloor;
 			s[0].ta[i] = c->tw[i] - q / s[0].h[i];
 		}
-		if (q < 0)
-			c->negative++;
 		sq += c->area[i] * q;
 		sdt += c->area[i] * dT;
 	}
@@ -502,11 +500,10 @@ typedef struct conj_run {
 	double ratio;            /* k_solid / k_air */
 	double bi;               /* h_iso R / k_solid */
 	double t78c[3], t78m[3]; /* conjugate, voxel with steady h, radial */
-	double thc[3];           /* half times (core) */
-	double dh_max, balance_air, balance_fruit;
+	double balance_air;
 	double balance_frozen;   /* the air's heat against the fruit's, steady h */
 	double t78c_fine;        /* conjugate with dtheta / 2 (0: not run) */
-	int steps, solves, negative;
+	int steps;
 	double wall_s;
 } conj_run;
 
@@ -522,7 +519,7 @@ typedef struct conj_case {
 /* One coupled run (freeze: the air is solved but h stays); `balance`: the
  * heat the air carried off against the heat the fruit lost. */
 static fc_status conj_cool(conj_ctx *c, const fc_cool_opts *o,
-                           const fc_cool_fruit *fr, double volume, int freeze,
+                           const fc_cool_fruit *fr, int freeze,
                            fc_cool_result **res, double *balance)
 {
 	fc_cool_opts oc = *o;
@@ -530,17 +527,17 @@ static fc_status conj_cool(conj_ctx *c, const fc_cool_opts *o,
 	oc.surface_fn = conj_update;
 	oc.surface_user = c;
 	c->freeze = freeze;
-	c->solves = c->iters = c->negative = 0;
+	c->solves = c->iters = 0;
 	c->wall_s = c->dh_max = c->e_air = 0;
 	FC_TRY(fc_cool_run(&oc, 1, fr, res));
 	/* the coupling was called once more at the end: e_air covers the run
 	 * (no evaporation, no respiration: all the heat is convective) */
 	double lost = (*res)->fruit[0].heat_removed;
 	*balance = fabs(c->e_air - lost) / lost;
-	(void)volume;
-	fc_log(FC_LOG_INFO, "sphere-conjugate (%s h): %d air solves, %d "
-	       "iterations, %.1f s; mean h moved %.2f %%", freeze ? "frozen" :
-	       "coupled", c->solves, c->iters, c->wall_s, 100 * c->dh_max);
+	fc_log(FC_LOG_INFO, "sphere-conjugate (%s): %d air solves, %d "
+	       "iterations, %.1f s; mean h moved %.2f %%",
+	       freeze ? "frozen h" : "coupled", c->solves, c->iters, c->wall_s,
+	       100 * c->dh_max);
 	return FC_OK;
 }
 
@@ -652,7 +649,7 @@ static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
 		/* 1: the documented approximation, local steady h (voxel); the
 		 * air is solved on its surface temperatures too, to measure how
 		 * far its heat flow is from what the air actually takes */
-		FC_TRY_GOTO(st, conj_cool(&c, &o, &fr, mp.volume, 1, &res[1],
+		FC_TRY_GOTO(st, conj_cool(&c, &o, &fr, 1, &res[1],
 		                          &cr->balance_frozen), done);
 		/* 2: the study's default, mean steady h (radial) */
 		o.model = FC_COOL_RADIAL;
@@ -660,26 +657,21 @@ static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
 		o.model = FC_COOL_VOXEL;
 		/* 0: conjugate */
 		double t0 = fc_time_now();
-		FC_TRY_GOTO(st, conj_cool(&c, &o, &fr, mp.volume, 0, &res[0],
+		FC_TRY_GOTO(st, conj_cool(&c, &o, &fr, 0, &res[0],
 		                          &cr->balance_air), done);
 		cr->wall_s = fc_time_now() - t0;
 		for (int q = 0; q < 3; q++) {
 			cr->t78c[q] = res[q]->fruit[0].t_78_core;
 			cr->t78m[q] = res[q]->fruit[0].t_78_mean;
-			cr->thc[q] = res[q]->fruit[0].t_half_core;
 		}
-		cr->balance_fruit = res[0]->balance_error_total;
-		cr->dh_max = c.dh_max;
 		cr->steps = res[0]->steps;
-		cr->solves = c.solves;
-		cr->negative = c.negative;
 		if (cc->halve) {
 			/* the lag of the coupling (h from the start of each step) */
 			fc_cool_opts o2 = o;
 			o2.dtheta = 0.5 * o.dtheta;
 			fc_cool_result *rf = NULL;
 			double bf;
-			FC_TRY_GOTO(st, conj_cool(&c, &o2, &fr, mp.volume, 0, &rf, &bf),
+			FC_TRY_GOTO(st, conj_cool(&c, &o2, &fr, 0, &rf, &bf),
 			            done);
 			cr->t78c_fine = rf->fruit[0].t_78_core;
 			fc_cool_result_destroy(&rf);

@@ -62,7 +62,6 @@ static double env_double(const char *name, double def)
 	return v && *v ? atof(v) : def;
 }
 
-
 fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 {
 	const double D = 1, U = 1, rho = 1;
@@ -216,7 +215,7 @@ static double cd_schiller(double re)
 	return 24 / re * (1 + 0.15 * pow(re, 0.687));
 }
 
-double fc_vv_nu_whitaker(double re, double pr)
+static double nu_whitaker(double re, double pr)
 {
 	return 2 + (0.4 * sqrt(re) + 0.06 * pow(re, 2.0 / 3)) * pow(pr, 0.4);
 }
@@ -246,7 +245,7 @@ static fc_status sphere_check(fc_vv_report *r, double re, double cd_ref,
 	char q[96];
 	snprintf(q, sizeof q, "Cd_vs_%s", cd_what);
 	fc_vv_check(r, q, c.cd, cd_ref, 0.03, FC_VV_REL);
-	fc_vv_check(r, "Nu_vs_Whitaker", c.nu, fc_vv_nu_whitaker(re, c.pr), 0.05,
+	fc_vv_check(r, "Nu_vs_Whitaker", c.nu, nu_whitaker(re, c.pr), 0.05,
 	            FC_VV_REL);
 	fc_vv_check(r, "heat_imbalance", fabs(c.imb), 1e-3, 0, FC_VV_MAX);
 	return FC_OK;
@@ -558,9 +557,9 @@ fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
 	            FC_VV_MIN);
 	fc_vv_check(r, "Cd_extrapolated_vs_1.09", cde, 1.09, 0.03, FC_VV_REL);
 	fc_vv_check(r, "Nu_extrapolated_vs_Whitaker", nue,
-	            fc_vv_nu_whitaker(100, 0.7362), 0.05, FC_VV_REL);
+	            nu_whitaker(100, 0.7362), 0.05, FC_VV_REL);
 	fc_vv_check(r, "Cd_finest_vs_1.09", cd[2], 1.09, 0.03, FC_VV_REL);
-	fc_vv_check(r, "Nu_finest_vs_Whitaker", nu[2], fc_vv_nu_whitaker(100, 0.7362),
+	fc_vv_check(r, "Nu_finest_vs_Whitaker", nu[2], nu_whitaker(100, 0.7362),
 	            0.05, FC_VV_REL);
 	return FC_OK;
 }
@@ -587,7 +586,7 @@ static fc_status sphere_turbulent(fc_vv_report *r, const double dh[2])
 		cd[q] = c.cd;
 		char name[64];
 		snprintf(name, sizeof name, "Nu_vs_Whitaker_Dh%g", dh[q]);
-		fc_vv_check(r, name, c.nu, fc_vv_nu_whitaker(re, c.pr), 0.10, FC_VV_REL);
+		fc_vv_check(r, name, c.nu, nu_whitaker(re, c.pr), 0.10, FC_VV_REL);
 		snprintf(name, sizeof name, "heat_imbalance_Dh%g", dh[q]);
 		fc_vv_check(r, name, fabs(c.imb), 1e-3, 0, FC_VV_MAX);
 	}
