@@ -68,8 +68,9 @@ typedef struct fc_heat_opts {
 	double skin;       /**< skin resistance to vapour [s m^-1] (0: none) */
 	int max_iter;      /**< outer iterations of the scalar solves */
 	double tol;        /**< stop when the scalar residuals are below */
-	double qtol;       /**< ... and the fruit's heat and vapour flows changed
-	                        less than this (relative) over 10 iterations */
+	double qtol;       /**< ... and the fruit's heat and vapour flows may
+	                        still move by less than this (relative; an
+	                        estimate from their last changes, docs/heat.md) */
 	int sweeps;        /**< line sweeps per outer iteration */
 	int nbins;         /**< bins of the h / mean(h) histogram */
 	double hist_max;   /**< upper end of the histogram [-] (lower is 0) */

@@ -24,7 +24,7 @@ void fc_heat_opts_default(fc_heat_opts *o)
 	o->skin = 0;
 	o->max_iter = 2000;
 	o->tol = 1e-8;
-	o->qtol = 1e-9;
+	o->qtol = 1e-5;
 	o->sweeps = 4;
 	o->nbins = 40;
 	o->hist_max = 4;
@@ -375,6 +375,29 @@ static void air_range(const fc_grid *g, const fc_ib *ib, const double *T,
 	*tmax = mm[1];
 }
 
+/* How far a monitored flow q may still move, relative to its size, from its
+ * values at the checks so far (every 10 iterations; q[n-1] the newest): two
+ * successive changes over `span` checks, d0 then d1. Changes of one sign
+ * that shrink by a factor r leave a geometric tail d1 r/(1 - r); changes that
+ * do not shrink may go on (infinite); changes of alternating sign are a
+ * cycle (the limiter of the convection scheme can keep one of a few
+ * iterations at a residual of ~1e-9), whose amplitude is |d1|. */
+static double tail_estimate(const double *q, int n, int span)
+{
+	if (n < 2 * span + 1)
+		return HUGE_VAL;
+	double q2 = q[n - 1], q1 = q[n - 1 - span], q0 = q[n - 1 - 2 * span];
+	double d1 = q2 - q1, d0 = q1 - q0, scale = fabs(q2);
+	if (!(scale > 0))
+		return 0;
+	if (fabs(d1) <= 1e-13 * scale) /* at round-off */
+		return 0;
+	if (d1 * d0 < 0)
+		return fabs(d1) / scale;
+	double r = fabs(d1) / fabs(d0);
+	return r < 1 ? fabs(d1) * r / (1 - r) / scale : HUGE_VAL;
+}
+
 fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
                         fc_heat_result **out)
 {
@@ -536,7 +559,10 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	double lo = fmin(o->t_in, tw_lo), hi = fmax(o->t_in, tw_hi);
 	double span = hi - lo, tmin, tmax, at[3];
 	int it;
-	double rt, rv, dq, qold[2];
+	double rt, rv, dq;
+	enum { QHIST = 21 };
+	double qh[2][QHIST];
+	int nq;
 again:
 	if (o->t_start)
 		memcpy(r->T, o->t_start, g->ntot * sizeof *r->T);
@@ -546,8 +572,8 @@ again:
 		fc_grid_fill(g, r->rhov, phi_in_v);
 	rt = 1;
 	rv = 0;
-	dq = 1;
-	qold[0] = qold[1] = 0;
+	dq = HUGE_VAL;
+	nq = 0;
 	for (it = 0; it < o->max_iter; it++) {
 		FC_TRY_GOTO(s, fc_flow_scalar_solve(f, &st, r->T, &rt), fail);
 		if (o->vapour)
@@ -583,12 +609,24 @@ again:
 					qn[1] += coef_v[l] * (lw_v[l] - r->rhov[links[l].P]);
 			}
 			fc_grid_sum(g, qn, 2);
+			/* the newest QHIST values at the checks; the estimate of the
+			 * remaining change from changes over 10 and, once there are
+			 * enough, over 100 iterations (a slow mode under a small
+			 * cycle only shows over the longer span) */
+			if (nq == QHIST) {
+				for (int q = 0; q < 2; q++)
+					memmove(qh[q], qh[q] + 1, (QHIST - 1) * sizeof qh[q][0]);
+				nq--;
+			}
+			qh[0][nq] = qn[0];
+			qh[1][nq] = qn[1];
+			nq++;
 			dq = 0;
-			for (int q = 0; q < 2; q++)
-				if (fabs(qn[q]) > 0)
-					dq = fmax(dq, fabs(qn[q] - qold[q]) / fabs(qn[q]));
-			qold[0] = qn[0];
-			qold[1] = qn[1];
+			for (int q = 0; q < (o->vapour ? 2 : 1); q++) {
+				dq = fmax(dq, tail_estimate(qh[q], nq, 1));
+				if (nq == QHIST)
+					dq = fmax(dq, tail_estimate(qh[q], nq, 10));
+			}
 			if (rt < o->tol && rv < o->tol && dq < o->qtol)
 				break;
 		}
@@ -622,7 +660,8 @@ again:
 	              lo, hi, tmin, tmax);
 	if (!o->quiet && (rt >= o->tol || rv >= o->tol || dq >= o->qtol))
 		FC_WARN("heat: not converged in %d iterations (residuals %.2e, "
-		        "%.2e, change of the fruit's flows %.2e)", it, rt, rv, dq);
+		        "%.2e, estimated remaining change of the fruit's flows "
+		        "%.2e)", it, rt, rv, dq);
 	/* one last assembly fills the link coefficients of the final field
 	 * (the hook ran with the last iterate; the coefficients do not
 	 * depend on the field) */

@@ -275,6 +275,58 @@ static void test_heat_wall_pattern(void **state)
 	fc_grid_destroy(&g);
 }
 
+/* The stopping test of the heat solve estimates how far the fruit's flows
+ * may still move: pure conduction from a sphere under one line sweep per
+ * iteration converges slowly (about 0.83 per 10 iterations), and a solve
+ * stopped at qtol = 1e-4 must lie within 2 qtol of the solve run to 1e-12,
+ * in well under half its iterations. (It stops at 539 of 1549 iterations
+ * with 0.9e-4; the former test, the change over 10 iterations below qtol,
+ * stopped at 450 with 4.6e-4.) */
+static void test_heat_stop_estimate(void **state)
+{
+	(void)state;
+	fc_grid *g = cube_grid(16, -1, 2);
+	fc_flow_opts fo;
+	fc_flow_opts_default(&fo);
+	fo.bc[0][0].type = FC_BC_INLET;
+	fo.bc[0][1].type = FC_BC_OUTLET;
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &fo, &f));
+	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
+	double r = 0.45;
+	fc_ib *ib;
+	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &c, &r, NULL, &ib));
+	FC_ASSERT_OK(fc_ib_attach(ib, f));
+	/* one sweep per iteration: a slow mode (about 0.8 per 10 iterations) */
+	fc_heat_opts ho;
+	fc_heat_opts_default(&ho);
+	ho.t_in = 0;
+	ho.t_fruit = 1;
+	ho.sweeps = 1;
+	ho.tol = 1; /* the residual never stops it here */
+	ho.qtol = 1e-12;
+	ho.max_iter = 4000;
+	ho.quiet = 1;
+	fc_heat_result *href, *h;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &href));
+	ho.qtol = 1e-4;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h));
+	assert_true(h->iterations < href->iterations / 2);
+	FC_ASSERT_CLOSE(h->q, href->q, 2e-4, 0);
+	FC_ASSERT_CLOSE(h->m, href->m, 2e-4, 0);
+	/* and not trivially: the first iterations are far from it */
+	ho.max_iter = 20;
+	fc_heat_result *h20;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h20));
+	assert_true(fabs(h20->q - href->q) > 1e-3 * href->q);
+	fc_heat_result_destroy(&href);
+	fc_heat_result_destroy(&h);
+	fc_heat_result_destroy(&h20);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 /* A flow whose mass fluxes do not balance (a sink in the middle of the
  * stream): the conservative steady heat equation has no bounded solution
  * there; the solve detects it, drops the continuity sinks and stays
@@ -412,6 +464,7 @@ int main(void)
 		cmocka_unit_test(test_touching),
 		cmocka_unit_test(test_psat),
 		cmocka_unit_test(test_heat_wall_pattern),
+		cmocka_unit_test(test_heat_stop_estimate),
 		cmocka_unit_test(test_heat_unbalanced_flow),
 		cmocka_unit_test(test_pressure_solves_graded),
 	};
