@@ -61,10 +61,12 @@ FC_API fc_status fc_study_read_spheres(const char *path, int *n, double **d,
 
 /**
  * The CFD grid of a study around package `pkg`: along x the air upstream
- * and downstream ([study] upstream, downstream), uniform cells of
+ * and downstream ([study] upstream, downstream), cells of at most
  * `study.cell` over the package and two cells around it, growing by
  * `study.growth` up to `study.cell_far` outside; along y and z the
- * package's outer cross-section, uniform. `nodes` receives the allocated
+ * package's outer cross-section. Inside, nodes lie on the faces of the
+ * boards and on the edges of the vent holes, equal cells between them
+ * (docs/study.md, "Grid"). `nodes` receives the allocated
  * node arrays referenced by `go` (caller frees nodes[0..2] with fc_free).
  */
 FC_API fc_status fc_study_grid(const fc_params *p, const fc_package *pkg,

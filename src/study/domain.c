@@ -6,17 +6,88 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Nodes from a to b: uniform `h` between c0 and c1 (inside [a, b]), growing
+enum { FEAT_MAX = 512 };
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+/* Coordinates along axis `a` that no cell should straddle, sorted: the
+ * outer and inner faces of the package's boards and the edges of its vent
+ * holes (of holes whose sides run along the axes). Cells then fill the
+ * board thickness and the open width of every hole exactly, so that the
+ * open area, which sets the box pressure drop, does not depend on where
+ * the grid happens to fall (cells are open or board by their centre). */
+static int feature_points(const fc_package *pkg, int a, double *x)
+{
+	int n = 0;
+	for (int w = 0; w < FC_WALL_COUNT; w++) {
+		const fc_wall *wl = &pkg->wall[w];
+		if (!wl->present)
+			continue;
+		if (wl->axis == a) {
+			double o = wl->high ? fc_v3_get(pkg->hi, a) :
+			                      fc_v3_get(pkg->lo, a);
+			if (n + 2 <= FEAT_MAX) {
+				x[n++] = o;
+				x[n++] = wl->high ? o - wl->thickness : o + wl->thickness;
+			}
+			continue;
+		}
+		int along_u = wl->ua == a;
+		if (!along_u && wl->va != a)
+			continue;
+		for (int q = 0; q < wl->nholes && n + 2 <= FEAT_MAX; q++) {
+			const fc_hole *h = &wl->holes[q];
+			double c = cos(h->angle), sn = sin(h->angle);
+			int straight = fabs(sn) < 1e-9 || fabs(c) < 1e-9;
+			if (!straight && h->shape != FC_HOLE_CIRCLE)
+				continue;
+			double lu = 0.5 * h->w, lv = 0.5 * h->h;
+			if (h->shape == FC_HOLE_CIRCLE)
+				lv = lu;
+			if (fabs(c) < 1e-9) { /* turned by a right angle */
+				double t = lu;
+				lu = lv;
+				lv = t;
+			}
+			double centre = along_u ? wl->ou + h->u : wl->ov + h->v;
+			double half = along_u ? lu : lv;
+			x[n++] = centre - half;
+			x[n++] = centre + half;
+		}
+	}
+	qsort(x, (size_t)n, sizeof *x, cmp_double);
+	return n;
+}
+
+/* Nodes from a to b: cells of at most `h` between c0 and c1 (inside
+ * [a, b]), breaking at the sorted `feat` points, growing
  * by `g` per cell outside up to `hmax`. Returns the node count (n + 1)
  * written to x (NULL: count only). */
 static int axis_nodes(double a, double b, double c0, double c1, double h,
-                      double hmax, double g, double *x)
+                      double hmax, double g, const double *feat, int nfeat,
+                      double *x)
 {
-	/* the uniform core, a whole number of cells */
-	int nc = (int)ceil((c1 - c0) / h - 1e-9);
-	double hc = (c1 - c0) / nc;
+	/* the core: between successive breakpoints (c0, the features inside,
+	 * c1) a whole number of equal cells no wider than h */
+	double bp[FEAT_MAX + 2];
+	int nb = 0;
+	bp[nb++] = c0;
+	for (int q = 0; q < nfeat; q++)
+		if (feat[q] > bp[nb - 1] + 0.2 * h && feat[q] < c1 - 0.2 * h)
+			bp[nb++] = feat[q];
+	bp[nb++] = c1;
 	int n = 0;
 	double tmp[4096];
+	double hc = h;
+	{
+		/* the cell next to c0 and c1, where the growth starts */
+		int n0 = (int)ceil((bp[1] - bp[0]) / h - 1e-9);
+		hc = (bp[1] - bp[0]) / n0;
+	}
 	/* upstream: from c0 backwards */
 	int nu = 0;
 	double s = c0, w = hc;
@@ -32,10 +103,15 @@ static int axis_nodes(double a, double b, double c0, double c1, double h,
 			x[n] = tmp[k];
 		n++;
 	}
-	for (int k = 0; k <= nc; k++) {
-		if (x)
-			x[n] = c0 + k * hc;
-		n++;
+	for (int q = 0; q + 1 < nb; q++) {
+		int nc = (int)ceil((bp[q + 1] - bp[q]) / h - 1e-9);
+		for (int k = q == 0 ? 0 : 1; k <= nc; k++) {
+			if (x)
+				x[n] = k == nc ? bp[q + 1] :
+				                 bp[q] + k * (bp[q + 1] - bp[q]) / nc;
+			n++;
+		}
+		hc = (bp[q + 1] - bp[q]) / nc;
 	}
 	s = c1;
 	w = hc;
@@ -67,11 +143,15 @@ fc_status fc_study_grid(const fc_params *p, const fc_package *pkg,
 	int margin = 2;
 	double c0 = fmax(a, pkg->lo.x - margin * s->cell);
 	double c1 = fmin(b, pkg->hi.x + margin * s->cell);
-	int nx = axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, NULL);
+	double feat[FEAT_MAX];
+	int nf = feature_points(pkg, 0, feat);
+	int nx = axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, feat,
+	                    nf, NULL);
 	FC_CHECK(nx < 100000, FC_ERR_ARG, "too many cells along x");
 	nodes[0] = fc_malloc((size_t)nx, sizeof(double));
 	FC_CHECK(nodes[0], FC_ERR_NOMEM, "out of memory");
-	axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, nodes[0]);
+	axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, feat, nf,
+	           nodes[0]);
 	go->n[0] = nx - 1;
 	go->lo[0] = a;
 	go->len[0] = b - a;
@@ -79,10 +159,20 @@ fc_status fc_study_grid(const fc_params *p, const fc_package *pkg,
 	const double lo[3] = {pkg->lo.x, pkg->lo.y, pkg->lo.z};
 	const double hi[3] = {pkg->hi.x, pkg->hi.y, pkg->hi.z};
 	for (int k = 1; k < 3; k++) {
+		nf = feature_points(pkg, k, feat);
+		int nk = axis_nodes(lo[k], hi[k], lo[k], hi[k], s->cell, s->cell,
+		                    1.0, feat, nf, NULL);
+		FC_CHECK(nk < 100000, FC_ERR_ARG, "too many cells along %c",
+		         "xyz"[k]);
+		nodes[k] = fc_malloc((size_t)nk, sizeof(double));
+		FC_CHECK(nodes[k], FC_ERR_NOMEM, "out of memory");
+		axis_nodes(lo[k], hi[k], lo[k], hi[k], s->cell, s->cell, 1.0, feat,
+		           nf, nodes[k]);
 		go->lo[k] = lo[k];
 		go->len[k] = hi[k] - lo[k];
-		go->n[k] = (int)ceil(go->len[k] / s->cell - 1e-9);
+		go->n[k] = nk - 1;
 		go->stretch[k] = 1;
+		go->nodes[k] = nodes[k];
 	}
 	return FC_OK;
 }

@@ -409,8 +409,8 @@ static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
 		cj.f = f;
 		cj.ib = ib;
 		cj.ho = *ho;
-		/* a step moves the fruit's flows by ~dtheta: settled to a
-		 * hundredth of that per 10 iterations is ample, and a solve
+		/* a step moves the fruit's flows by ~dtheta: left to move by
+		 * a hundredth of that is ample, and a solve
 		 * cut short at 300 iterations goes on at the next step from
 		 * its field (the air balance shows what it costs) */
 		cj.ho.qtol = fmax(ho->qtol, 0.01 * co.dtheta);

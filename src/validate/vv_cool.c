@@ -556,9 +556,8 @@ static fc_status conj_after(void *user, fc_vv_sphere *sc, fc_flow *f,
 	c.ho = *ho;
 	c.T0 = hr->T;
 	FC_TRY(fc_grid_alloc(fc_flow_grid(f), &c.T));
-	/* a step moves the flows by ~dtheta: settled to a hundredth of that
-	 * per 10 iterations is ample (as the study's coupling; dtheta 0.01
-	 * here) */
+	/* a step moves the flows by ~dtheta: left to move by a hundredth of
+	 * that is ample (as the study's coupling; dtheta 0.01 here) */
 	c.ho.qtol = fmax(ho->qtol, 1e-4);
 	c.ho.tol = fmax(ho->tol, 1e-8);
 	c.ho.max_iter = 300;

@@ -1,8 +1,11 @@
 /* Scene files and sphere lists: round trips and malformed input. */
 #include "fc_test.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <string.h>
 
+#include "fruitcool/package.h"
 #include "fruitcool/scene.h"
 #include "fruitcool/study.h"
 
@@ -161,6 +164,71 @@ static void test_sphere_list(void **state)
 	                FC_ERR_IO, "/nonexistent.txt");
 }
 
+/* The study's grid puts nodes on the boards' faces and the vents' edges:
+ * the cells whose centres lie in a Supervent slot span exactly its width,
+ * and the board cells exactly its thickness, on a coarse and a fine grid
+ * (with uniform cells, 0.27 m / 123 = 2.195 mm, the 10 mm slots took five
+ * rows, 10.98 mm, and on 0.27 m / 34 = 7.94 mm cells one row). */
+static double open_width_z(const fc_wall *w, const double *z, int nz,
+                           double y)
+{
+	double open = 0;
+	for (int k = 0; k < nz; k++) {
+		double zc = 0.5 * (z[k] + z[k + 1]);
+		if (zc < 0.135 && fc_wall_in_hole(w, y - w->ou, zc - w->ov))
+			open += z[k + 1] - z[k];
+	}
+	return open;
+}
+
+static void test_study_grid(void **state)
+{
+	(void)state;
+	const double cells[] = {0.008, 0.0022, 0.0047};
+	for (int c = 0; c < 3; c++) {
+		fc_params prm;
+		fc_params_default(&prm);
+		char set[64];
+		snprintf(set, sizeof set, "study.cell=%g", cells[c]);
+		FC_ASSERT_OK(fc_params_set(&prm, set));
+		fc_package *pkg;
+		FC_ASSERT_OK(fc_package_from_params(&prm, &pkg));
+		fc_grid_opts go;
+		double *nodes[3];
+		FC_ASSERT_OK(fc_study_grid(&prm, pkg, &go, nodes));
+		const fc_wall *w = &pkg->wall[FC_WALL_XLO];
+		const fc_hole *h = &w->holes[0];
+		/* the slot's width, at its middle */
+		FC_ASSERT_CLOSE(open_width_z(w, nodes[2], go.n[2], w->ou + h->u),
+		                h->h, 1e-12, 0);
+		/* the board's thickness along x */
+		double board = 0;
+		for (int i = 0; i < go.n[0]; i++) {
+			double xc = 0.5 * (nodes[0][i] + nodes[0][i + 1]);
+			if (xc > pkg->lo.x && xc < pkg->lo.x + pkg->board)
+				board += nodes[0][i + 1] - nodes[0][i];
+		}
+		FC_ASSERT_CLOSE(board, pkg->board, 1e-12, 0);
+		/* no cell in the package wider than study.cell, none much
+		 * narrower than a fifth of it */
+		for (int a = 0; a < 3; a++) {
+			double lo = fc_v3_get(pkg->lo, a), hi = fc_v3_get(pkg->hi, a);
+			for (int i = 0; i < go.n[a]; i++) {
+				double x0 = nodes[a][i], x1 = nodes[a][i + 1];
+				if (x0 < lo - 1e-12 || x1 > hi + 1e-12)
+					continue;
+				assert_true(x1 - x0 <= cells[c] * (1 + 1e-9));
+				assert_true(x1 - x0 >= 0.19 * cells[c]);
+			}
+			assert_true(fabs(nodes[a][go.n[a]] - nodes[a][0] - go.len[a]) <
+			            1e-12);
+		}
+		for (int a = 0; a < 3; a++)
+			fc_free(nodes[a]);
+		fc_package_destroy(&pkg);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -168,6 +236,7 @@ int main(void)
 		cmocka_unit_test(test_overlaps),
 		cmocka_unit_test(test_malformed),
 		cmocka_unit_test(test_sphere_list),
+		cmocka_unit_test(test_study_grid),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
