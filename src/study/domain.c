@@ -41,22 +41,13 @@ static int feature_points(const fc_package *pkg, int a, double *x)
 			continue;
 		for (int q = 0; q < wl->nholes && n + 2 <= FEAT_MAX; q++) {
 			const fc_hole *h = &wl->holes[q];
-			double c = cos(h->angle), sn = sin(h->angle);
-			int straight = fabs(sn) < 1e-9 || fabs(c) < 1e-9;
+			int straight = fabs(sin(2 * h->angle)) < 1e-9;
 			if (!straight && h->shape != FC_HOLE_CIRCLE)
 				continue;
-			double lu = 0.5 * h->w, lv = 0.5 * h->h;
-			if (h->shape == FC_HOLE_CIRCLE)
-				lv = lu;
-			if (fabs(c) < 1e-9) { /* turned by a right angle */
-				double t = lu;
-				lu = lv;
-				lv = t;
-			}
-			double centre = along_u ? wl->ou + h->u : wl->ov + h->v;
-			double half = along_u ? lu : lv;
-			x[n++] = centre - half;
-			x[n++] = centre + half;
+			double u0, u1, v0, v1;
+			fc_hole_bounds(h, &u0, &u1, &v0, &v1);
+			x[n++] = along_u ? wl->ou + u0 : wl->ov + v0;
+			x[n++] = along_u ? wl->ou + u1 : wl->ov + v1;
 		}
 	}
 	qsort(x, (size_t)n, sizeof *x, cmp_double);
