@@ -99,12 +99,17 @@ void fc_package_clear_holes(fc_package *p, int w)
 
 /* The Supervent vents (an assumption: the carton's vent geometry is not
  * published; see docs/package.md): on each end face four horizontal
- * stadium slots 85 x 10 mm, two centred 30 mm above the floor and two 30 mm
- * below the top, at a quarter and three quarters of the width; 4.1 % of
- * the face is open. */
+ * stadium slots 85 mm long, two centred 30 mm above the floor and two
+ * 30 mm below the top, at a quarter and three quarters of the width. Their
+ * width, 10.3 mm (4.2 % of the face open), is the one calibrated value of
+ * fruitcool: it makes the box pressure drop of the seed's packing of 55
+ * Braeburn apples 141.2 Pa at 2 l/(kg s) on the seed's resolution
+ * (docs/package.md, "Calibration"). */
+enum { SUPERVENT_SLOT_UM = 10300 }; /* calibrated slot width [um] */
+
 static fc_status supervent_vents(fc_package *p, double scale)
 {
-	const double len = 0.085, wid = 0.010 * scale;
+	const double len = 0.085, wid = 1e-6 * SUPERVENT_SLOT_UM * scale;
 	double W = p->hi.y - p->lo.y, H = p->hi.z - p->lo.z;
 	const double us[2] = {0.25 * W, 0.75 * W}, vs[2] = {0.030, H - 0.030};
 	for (int w = FC_WALL_XLO; w <= FC_WALL_XHI; w++)

@@ -14,7 +14,10 @@ static void test_presets(void **state)
 	double f;
 	double a = fc_package_open_area(p, FC_WALL_XLO, &f);
 	assert_true(f > 0.035 && f < 0.045);
-	FC_ASSERT_CLOSE(a, 4 * (0.075 * 0.010 + FC_PI * 0.25 * 1e-4), 1e-12, 0);
+	/* four stadium slots 85 x 10.3 mm */
+	const double sw = 0.0103;
+	FC_ASSERT_CLOSE(a, 4 * ((0.085 - sw) * sw + FC_PI * 0.25 * sw * sw), 1e-12,
+	                0);
 	FC_ASSERT_CLOSE(fc_package_open_area(p, FC_WALL_XHI, NULL), a, 1e-12, 0);
 	assert_int_equal(p->wall[FC_WALL_YLO].nholes, 0);
 	assert_false(p->wall[FC_WALL_LID].present);
@@ -59,7 +62,7 @@ static void test_wall_sdf(void **state)
 	fc_package *p;
 	FC_ASSERT_OK(fc_package_create_preset("supervent", &p));
 	const fc_wall *w = &p->wall[FC_WALL_XLO];
-	const fc_hole *h = &w->holes[0]; /* centred (75, 30) mm, 85 x 10 */
+	const fc_hole *h = &w->holes[0]; /* centred (75, 30) mm, 85 x 10.3 */
 	/* in the board away from holes: distance to the nearer face */
 	FC_ASSERT_CLOSE(fc_wall_sdf(w, fc_v3(0.001, 0.15, 0.13), NULL), -0.001,
 	                1e-12, 0);
@@ -67,12 +70,13 @@ static void test_wall_sdf(void **state)
 	FC_ASSERT_CLOSE(fc_wall_sdf(w, fc_v3(0.02, 0.15, 0.13), NULL), 0.015,
 	                1e-12, 0);
 	/* in the middle of a hole, inside the board thickness: the rim is
-	 * 5 mm away (the slot half-width) */
-	FC_ASSERT_CLOSE(fc_wall_sdf(w, fc_v3(0.0025, h->u, h->v), NULL), 0.005,
-	                1e-12, 0);
+	 * the slot's half-width away */
+	FC_ASSERT_CLOSE(h->h, 0.0103, 1e-15, 0);
+	FC_ASSERT_CLOSE(fc_wall_sdf(w, fc_v3(0.0025, h->u, h->v), NULL),
+	                0.5 * h->h, 1e-12, 0);
 	/* in front of a hole: distance to the rim edge */
 	FC_ASSERT_CLOSE(fc_wall_sdf(w, fc_v3(0.005 + 0.003, h->u, h->v), NULL),
-	                hypot(0.003, 0.005), 1e-12, 0);
+	                hypot(0.003, 0.5 * h->h), 1e-12, 0);
 	assert_false(fc_package_inside_solid(p, fc_v3(0.0025, h->u, h->v)));
 	assert_true(fc_package_inside_solid(p, fc_v3(0.0025, h->u, h->v + 0.006)));
 	/* gradients against central differences */
@@ -146,7 +150,7 @@ static void test_params(void **state)
 	fc_params_default(&prm);
 	FC_ASSERT_OK(fc_params_set(&prm, "package.vent_scale=1.5"));
 	FC_ASSERT_OK(fc_package_from_params(&prm, &p));
-	FC_ASSERT_CLOSE(p->wall[FC_WALL_XLO].holes[0].h, 0.015, 1e-14, 0);
+	FC_ASSERT_CLOSE(p->wall[FC_WALL_XLO].holes[0].h, 1.5 * 0.0103, 1e-14, 0);
 	fc_package_destroy(&p);
 
 	/* bad geometry */
