@@ -550,18 +550,29 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 		fc_free(cells);
 		FC_TRY_GOTO(st, st, done);
 	}
-	FC_TRY_GOTO(st,
-	            fc_report_text(rep,
-	                           "The vent geometry of the `%s` preset is a "
-	                           "stated assumption (the carton's vents are not "
-	                           "published; `docs/package.md`, "
-	                           "`package.vent_scale` = %g). It has not been "
-	                           "calibrated against the seed's box pressure "
-	                           "drop, so every entry is a prediction; the "
-	                           "box pressure drop scales roughly as the "
-	                           "inverse square of the open area.",
-	                           p->package.preset, p->package.vent_scale),
-	            done);
+	if (!strcasecmp(p->package.preset, "supervent") &&
+	    fabs(p->package.vent_scale - 1) < 1e-12 && !p->package.hole[0])
+		st = fc_report_text(rep,
+		                    "The Supervent's vents are a stated assumption "
+		                    "(the carton's are not published; "
+		                    "`docs/package.md`) whose slot width was "
+		                    "calibrated once: it makes the box pressure drop "
+		                    "of the seed's 55 apples at 2 l/(kg s) 141.2 Pa "
+		                    "on the seed's resolution (2.2 mm cells). Every "
+		                    "other entry is a prediction; on a coarser grid "
+		                    "the box pressure drop is not the calibrated "
+		                    "one.");
+	else
+		st = fc_report_text(rep,
+		                    "The vents of this package (`%s`, "
+		                    "`package.vent_scale` = %g%s) are not the "
+		                    "calibrated Supervent's: every entry is a "
+		                    "prediction; the box pressure drop scales "
+		                    "roughly as the inverse square of the open "
+		                    "area.",
+		                    p->package.preset, p->package.vent_scale,
+		                    p->package.hole[0] ? ", own holes" : "");
+	FC_TRY_GOTO(st, st, done);
 
 	/* more metrics */
 	FC_TRY_GOTO(st, fc_report_text(rep, "## Uniformity, bypass, moisture, "
