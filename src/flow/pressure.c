@@ -153,14 +153,23 @@ static fc_status hypre_solve(fc_flow *f, fc_psolver *ps, double *x,
 {
 	const fc_grid *g = f->g;
 	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
-	/* hypre wants matrix entries: negate the neighbour coefficients */
-	double *w = f->an[0], *s = f->an[2], *bt = f->an[4];
+	/* hypre wants matrix entries: negate the neighbour coefficients.
+	 * And the diagonal raised by 1e-10 of itself: on a packed box at
+	 * 2.2 mm cells PFMG's V-cycle returned NaN on this (symmetric,
+	 * diagonally dominant, finite) matrix, so PCG stopped before its first
+	 * iteration in every solve of the run; with the shift it solves as
+	 * usual. The likely cause: rows whose couplings along one axis are
+	 * all zero and which are exactly dominant (no outlet) make PFMG's
+	 * interpolation weights along that axis 0/0. The shift changes p' by
+	 * ~1e-10 of itself. */
+	double *w = f->an[0], *s = f->an[2], *bt = f->an[4], *ap = f->ap;
 	long n = (long)g->ntot;
 #pragma omp parallel for schedule(static) if (n > f->omp_min)
 	for (long q = 0; q < n; q++) {
 		w[q] = -w[q];
 		s[q] = -s[q];
 		bt[q] = -bt[q];
+		ap[q] *= 1 + 1e-10;
 	}
 	double *vals[4] = {f->ap, w, s, bt};
 	for (HYPRE_Int e = 0; e < 4; e++)
