@@ -561,7 +561,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	int it;
 	double rt, rv, dq;
 	enum { QHIST = 21 };
-	double qh[2][QHIST];
+	double qh[4][QHIST];
 	int nq;
 again:
 	if (o->t_start)
@@ -609,20 +609,31 @@ again:
 					qn[1] += coef_v[l] * (lw_v[l] - r->rhov[links[l].P]);
 			}
 			fc_grid_sum(g, qn, 2);
+			/* both ends of the balances: the fruit's flows and the air's
+			 * (the outflows, which settle last where the air downstream
+			 * of the fruit converges slowly) */
+			double qa[2] = {side_outflow(f, &st, r->T, o->t_in),
+			                o->vapour ? side_outflow(f, &sv, r->rhov,
+			                                         phi_in_v) :
+			                            0.0};
 			/* the newest QHIST values at the checks; the estimate of the
 			 * remaining change from changes over 10 and, once there are
 			 * enough, over 100 iterations (a slow mode under a small
 			 * cycle only shows over the longer span) */
 			if (nq == QHIST) {
-				for (int q = 0; q < 2; q++)
+				for (int q = 0; q < 4; q++)
 					memmove(qh[q], qh[q] + 1, (QHIST - 1) * sizeof qh[q][0]);
 				nq--;
 			}
 			qh[0][nq] = qn[0];
 			qh[1][nq] = qn[1];
+			qh[2][nq] = qa[0];
+			qh[3][nq] = qa[1];
 			nq++;
 			dq = 0;
-			for (int q = 0; q < (o->vapour ? 2 : 1); q++) {
+			for (int q = 0; q < 4; q++) {
+				if (!o->vapour && (q & 1))
+					continue;
 				dq = fmax(dq, tail_estimate(qh[q], nq, 1));
 				if (nq == QHIST)
 					dq = fmax(dq, tail_estimate(qh[q], nq, 10));
