@@ -378,11 +378,13 @@ static void air_range(const fc_grid *g, const fc_ib *ib, const double *T,
 /* How far a monitored flow q may still move, relative to its size, from its
  * values at the checks so far (every 10 iterations; q[n-1] the newest): two
  * successive changes over `span` checks, d0 then d1. Changes of one sign
- * that shrink by a factor r leave a geometric tail d1 r/(1 - r); changes that
- * do not shrink may go on (infinite); changes of alternating sign are a
- * cycle (the limiter of the convection scheme can keep one of a few
- * iterations at a residual of ~1e-9), whose amplitude is |d1|. */
-static double tail_estimate(const double *q, int n, int span)
+ * that shrink by a factor r leave a geometric tail d1 r/(1 - r); changes of
+ * alternating sign are a cycle (the limiter of the convection scheme can
+ * keep one of a few iterations at a residual of ~1e-9), whose amplitude is
+ * |d1|; changes that do not shrink may go on (infinite) unless they are
+ * already below `tol`, where they are the same cycle seen at another
+ * phase. */
+static double tail_estimate(const double *q, int n, int span, double tol)
 {
 	if (n < 2 * span + 1)
 		return HUGE_VAL;
@@ -390,12 +392,15 @@ static double tail_estimate(const double *q, int n, int span)
 	double d1 = q2 - q1, d0 = q1 - q0, scale = fabs(q2);
 	if (!(scale > 0))
 		return 0;
-	if (fabs(d1) <= 1e-13 * scale) /* at round-off */
+	double a1 = fabs(d1) / scale;
+	if (a1 <= 1e-13) /* at round-off */
 		return 0;
 	if (d1 * d0 < 0)
-		return fabs(d1) / scale;
+		return a1;
 	double r = fabs(d1) / fabs(d0);
-	return r < 1 ? fabs(d1) * r / (1 - r) / scale : HUGE_VAL;
+	if (r < 1)
+		return a1 * r / (1 - r);
+	return a1 < tol ? a1 : HUGE_VAL;
 }
 
 fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
@@ -634,9 +639,9 @@ again:
 			for (int q = 0; q < 4; q++) {
 				if (!o->vapour && (q & 1))
 					continue;
-				dq = fmax(dq, tail_estimate(qh[q], nq, 1));
+				dq = fmax(dq, tail_estimate(qh[q], nq, 1, o->qtol));
 				if (nq == QHIST)
-					dq = fmax(dq, tail_estimate(qh[q], nq, 10));
+					dq = fmax(dq, tail_estimate(qh[q], nq, 10, o->qtol));
 			}
 			if (rt < o->tol && rv < o->tol && dq < o->qtol)
 				break;
@@ -671,7 +676,8 @@ again:
 	              lo, hi, tmin, tmax);
 	if (!o->quiet && (rt >= o->tol || rv >= o->tol || dq >= o->qtol))
 		FC_WARN("heat: not converged in %d iterations (residuals %.2e, "
-		        "%.2e, estimated remaining change of the fruit's flows "
+		        "%.2e, estimated remaining change of the heat and vapour "
+		        "flows "
 		        "%.2e)", it, rt, rv, dq);
 	/* one last assembly fills the link coefficients of the final field
 	 * (the hook ran with the last iterate; the coefficients do not
