@@ -73,12 +73,8 @@ static int axis_nodes(double a, double b, double c0, double c1, double h,
 	bp[nb++] = c1;
 	int n = 0;
 	double tmp[4096];
-	double hc = h;
-	{
-		/* the cell next to c0 and c1, where the growth starts */
-		int n0 = (int)ceil((bp[1] - bp[0]) / h - 1e-9);
-		hc = (bp[1] - bp[0]) / n0;
-	}
+	/* the cell next to c0, where the growth upstream starts */
+	double hc = (bp[1] - bp[0]) / (int)ceil((bp[1] - bp[0]) / h - 1e-9);
 	/* upstream: from c0 backwards */
 	int nu = 0;
 	double s = c0, w = hc;
@@ -128,40 +124,34 @@ fc_status fc_study_grid(const fc_params *p, const fc_package *pkg,
 	fc_grid_opts_default(go);
 	for (int a = 0; a < 3; a++)
 		nodes[a] = NULL;
-	/* x: air before and after; y, z: the package's outer cross-section,
-	 * symmetry planes on its outer faces (a package in a stack) */
-	double a = pkg->lo.x - s->upstream, b = pkg->hi.x + s->downstream;
-	int margin = 2;
-	double c0 = fmax(a, pkg->lo.x - margin * s->cell);
-	double c1 = fmin(b, pkg->hi.x + margin * s->cell);
-	double feat[FEAT_MAX];
-	int nf = feature_points(pkg, 0, feat);
-	int nx = axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, feat,
-	                    nf, NULL);
-	FC_CHECK(nx < 100000, FC_ERR_ARG, "too many cells along x");
-	nodes[0] = fc_malloc((size_t)nx, sizeof(double));
-	FC_CHECK(nodes[0], FC_ERR_NOMEM, "out of memory");
-	axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, feat, nf,
-	           nodes[0]);
-	go->n[0] = nx - 1;
-	go->lo[0] = a;
-	go->len[0] = b - a;
-	go->nodes[0] = nodes[0];
-	const double lo[3] = {pkg->lo.x, pkg->lo.y, pkg->lo.z};
-	const double hi[3] = {pkg->hi.x, pkg->hi.y, pkg->hi.z};
-	for (int k = 1; k < 3; k++) {
-		nf = feature_points(pkg, k, feat);
-		int nk = axis_nodes(lo[k], hi[k], lo[k], hi[k], s->cell, s->cell,
-		                    1.0, feat, nf, NULL);
+	/* x: air before and after, cells of study.cell over the package and
+	 * margin cells around it, growing outside; y, z: the package's outer
+	 * cross-section, symmetry planes on its outer faces (a package in a
+	 * stack) */
+	const int margin = 2;
+	const double plo[3] = {pkg->lo.x, pkg->lo.y, pkg->lo.z};
+	const double phi[3] = {pkg->hi.x, pkg->hi.y, pkg->hi.z};
+	for (int k = 0; k < 3; k++) {
+		double a = plo[k], b = phi[k], c0 = a, c1 = b;
+		if (k == 0) {
+			a -= s->upstream;
+			b += s->downstream;
+			c0 = fmax(a, plo[k] - margin * s->cell);
+			c1 = fmin(b, phi[k] + margin * s->cell);
+		}
+		double feat[FEAT_MAX];
+		int nf = feature_points(pkg, k, feat);
+		int nk = axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth,
+		                    feat, nf, NULL);
 		FC_CHECK(nk < 100000, FC_ERR_ARG, "too many cells along %c",
 		         "xyz"[k]);
 		nodes[k] = fc_malloc((size_t)nk, sizeof(double));
 		FC_CHECK(nodes[k], FC_ERR_NOMEM, "out of memory");
-		axis_nodes(lo[k], hi[k], lo[k], hi[k], s->cell, s->cell, 1.0, feat,
-		           nf, nodes[k]);
-		go->lo[k] = lo[k];
-		go->len[k] = hi[k] - lo[k];
+		axis_nodes(a, b, c0, c1, s->cell, s->cell_far, s->growth, feat, nf,
+		           nodes[k]);
 		go->n[k] = nk - 1;
+		go->lo[k] = a;
+		go->len[k] = b - a;
 		go->stretch[k] = 1;
 		go->nodes[k] = nodes[k];
 	}
