@@ -180,6 +180,22 @@ static void test_psat(void **state)
 	FC_ASSERT_CLOSE(fc_heat_vapour_density(1, 20), 0.01729, 0.005, 0);
 }
 
+/* A sphere off the centre of a cube with an inlet and an outlet face and
+ * no flow: the pure-conduction case of the heat tests. */
+static void conduction_sphere(fc_grid **g, fc_flow **f, fc_ib **ib)
+{
+	*g = cube_grid(16, -1, 2);
+	fc_flow_opts fo;
+	fc_flow_opts_default(&fo);
+	fo.bc[0][0].type = FC_BC_INLET;
+	fo.bc[0][1].type = FC_BC_OUTLET;
+	FC_ASSERT_OK(fc_flow_create(*g, &fo, f));
+	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
+	double r = 0.45;
+	FC_ASSERT_OK(fc_ib_create_spheres(*g, NULL, 1, &c, &r, NULL, ib));
+	FC_ASSERT_OK(fc_ib_attach(*ib, *f));
+}
+
 /* Heat on a sphere with a per-triangle wall temperature: a uniform one
  * reproduces the isothermal solve, the solution is linear in the wall
  * excess (superposition of two non-uniform patterns), and a warm start
@@ -204,18 +220,10 @@ static void heat_run(fc_flow *f, const fc_ib *ib, const double *tw,
 static void test_heat_wall_pattern(void **state)
 {
 	(void)state;
-	fc_grid *g = cube_grid(16, -1, 2);
-	fc_flow_opts fo;
-	fc_flow_opts_default(&fo);
-	fo.bc[0][0].type = FC_BC_INLET;
-	fo.bc[0][1].type = FC_BC_OUTLET;
+	fc_grid *g;
 	fc_flow *f;
-	FC_ASSERT_OK(fc_flow_create(g, &fo, &f));
-	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
-	double r = 0.45;
 	fc_ib *ib;
-	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &c, &r, NULL, &ib));
-	FC_ASSERT_OK(fc_ib_attach(ib, f));
+	conduction_sphere(&g, &f, &ib);
 	const fc_mesh *m = fc_ib_body_mesh(ib, 0);
 	int nt = m->nt;
 	double *tu = fc_calloc((size_t)nt, sizeof *tu);
@@ -285,18 +293,10 @@ static void test_heat_wall_pattern(void **state)
 static void test_heat_stop_estimate(void **state)
 {
 	(void)state;
-	fc_grid *g = cube_grid(16, -1, 2);
-	fc_flow_opts fo;
-	fc_flow_opts_default(&fo);
-	fo.bc[0][0].type = FC_BC_INLET;
-	fo.bc[0][1].type = FC_BC_OUTLET;
+	fc_grid *g;
 	fc_flow *f;
-	FC_ASSERT_OK(fc_flow_create(g, &fo, &f));
-	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
-	double r = 0.45;
 	fc_ib *ib;
-	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &c, &r, NULL, &ib));
-	FC_ASSERT_OK(fc_ib_attach(ib, f));
+	conduction_sphere(&g, &f, &ib);
 	/* one sweep per iteration: a slow mode (about 0.8 per 10 iterations) */
 	fc_heat_opts ho;
 	fc_heat_opts_default(&ho);
