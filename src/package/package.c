@@ -105,11 +105,9 @@ void fc_package_clear_holes(fc_package *p, int w)
  * fruitcool: it makes the box pressure drop of the seed's packing of 55
  * Braeburn apples 141.2 Pa at 2 l/(kg s) on the seed's resolution
  * (docs/package.md, "Calibration"). */
-enum { SUPERVENT_SLOT_UM = 10300 }; /* calibrated slot width [um] */
-
 static fc_status supervent_vents(fc_package *p, double scale)
 {
-	const double len = 0.085, wid = 1e-6 * SUPERVENT_SLOT_UM * scale;
+	const double len = 0.085, wid = 0.0103 * scale; /* calibrated width */
 	double W = p->hi.y - p->lo.y, H = p->hi.z - p->lo.z;
 	const double us[2] = {0.25 * W, 0.75 * W}, vs[2] = {0.030, H - 0.030};
 	for (int w = FC_WALL_XLO; w <= FC_WALL_XHI; w++)
