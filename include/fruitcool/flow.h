@@ -402,6 +402,22 @@ FC_API double fc_flow_side_flux(fc_flow *f, int axis, int side);
  */
 FC_API double fc_flow_probe(fc_flow *f, int c, const double x[3]);
 
+/**
+ * Make the face velocities discretely divergence-free: solve the
+ * pressure-correction equation of the current field to the relative
+ * tolerance `rtol` (the iteration's own solves stop at `p_rtol`, 5 % by
+ * default, so an iterate keeps a few per cent of each iteration's mass
+ * error) and correct the velocity alone, with the last iteration's
+ * momentum weights D. Pressure is left as is. Scalars transported on the
+ * result conserve what they carry cell by cell, whatever the flow's
+ * convergence. `*before`, `*after` (may be NULL): the normalised
+ * continuity residual before and after. Where no iteration has run in
+ * this process yet (a state read from file), one runs first for D.
+ * Collective.
+ */
+FC_API fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
+                                 double *after);
+
 /* ------------------------------------------------------------------ scalars */
 
 /** Scalar boundary condition types. */
@@ -430,6 +446,15 @@ typedef struct fc_flow_scalar_opts {
 	 * at the price of conservation by the size of its continuity error;
 	 * 0 (default): the conservative form. */
 	int bounded;
+	/** > 0: solve each outer iteration's linear system by BiCGSTAB,
+	 * preconditioned by `sweeps` line sweeps, at most this many
+	 * iterations or to `krylov_rtol` (relative); 0 (default): `sweeps`
+	 * line sweeps alone. Slow modes of the plain sweeps (heat carried
+	 * through recirculating or slow air) die in a few Krylov
+	 * iterations. */
+	int krylov_maxit;
+	double krylov_rtol;
+	long *krylov_its;      /**< optional: BiCGSTAB iterations added here */
 } fc_flow_scalar_opts;
 
 /** Defaults: Γ = 0, automatic boundaries (value 0), relax 1, 4 sweeps,

@@ -71,7 +71,11 @@ typedef struct fc_heat_opts {
 	double qtol;       /**< ... and the fruit's heat and vapour flows may
 	                        still move by less than this (relative; an
 	                        estimate from their last changes, docs/heat.md) */
-	int sweeps;        /**< line sweeps per outer iteration */
+	int sweeps;        /**< line sweeps per outer iteration, or per
+	                        application of the preconditioner */
+	int krylov;        /**< BiCGSTAB iterations at most per outer
+	                        iteration, 0: the line sweeps alone */
+	double krylov_rtol; /**< BiCGSTAB's relative tolerance */
 	int nbins;         /**< bins of the h / mean(h) histogram */
 	double hist_max;   /**< upper end of the histogram [-] (lower is 0) */
 	/** Wall law at the fruit surfaces (turbulent flow): NULL keeps the
@@ -98,6 +102,13 @@ typedef struct fc_heat_opts {
 	/** 1: no warning when max_iter ends the solve (a caller that solves
 	 * again from this field, as the conjugate cooling does) */
 	int quiet;
+	/** 1 (default): first make the flow's face velocities divergence-
+	 * free with fc_flow_project() (relative tolerance 1e-9), so that
+	 * the scalars are conserved cell by cell and bounded whatever the
+	 * flow's convergence; the flow's velocities change by the mass
+	 * error its last pressure solve left. 0: transport on the flow as
+	 * it is. */
+	int project;
 } fc_heat_opts;
 
 FC_API void fc_heat_opts_default(fc_heat_opts *o);

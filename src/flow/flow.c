@@ -527,6 +527,8 @@ void fc_flow_destroy(fc_flow **fp)
 	fc_free(f->solid);
 	for (int a = 0; a < 3; a++)
 		fc_free(f->fblock[a]);
+	for (int q = 0; q < FC_FLOW_KRYLOV_VECS; q++)
+		fc_grid_free(&f->kv[q]);
 	fc_free(f->scratch);
 	fc_free(f->partial);
 	fc_free(f->mon_hist);

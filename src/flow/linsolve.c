@@ -16,6 +16,9 @@
  * on the decomposition along the direction of the lines). */
 #include "flow/flow_impl.h"
 
+#include <math.h>
+#include <string.h>
+
 #ifdef FC_HAVE_OPENMP
 #include <omp.h>
 #endif
@@ -190,5 +193,142 @@ fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
 			}
 		}
 	}
+	return FC_OK;
+}
+
+/* ------------------------------------------------------------------ BiCGSTAB */
+
+/* y = A x over [lo, hi) (a_P x_P - sum a_nb x_nb); x's halo must be
+ * current. */
+static void matvec(fc_flow *f, const double *x, double *y, const int lo[3],
+                   const int hi[3])
+{
+	const fc_grid *g = f->g;
+	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
+	const int nj = hi[1] - lo[1], nk = hi[2] - lo[2], ni = hi[0] - lo[0];
+	const long nlines = (long)nj * nk;
+	const double *ap = f->ap, *a0 = f->an[0], *a1 = f->an[1],
+	             *a2 = f->an[2], *a3 = f->an[3], *a4 = f->an[4],
+	             *a5 = f->an[5];
+#pragma omp parallel for schedule(static) if (nlines * ni > f->omp_min)
+	for (long L = 0; L < nlines; L++) {
+		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
+		long base = (long)FC_IDX_RAW(g, lo[0], j, k);
+		for (int i = 0; i < ni; i++) {
+			long P = base + i;
+			y[P] = ap[P] * x[P] -
+			       (a0[P] * x[P - 1] + a1[P] * x[P + 1] +
+			        a2[P] * x[P - s1] + a3[P] * x[P + s1] +
+			        a4[P] * x[P - s2] + a5[P] * x[P + s2]);
+		}
+	}
+}
+
+/* sums over [lo, hi) of x.y for up to two pairs, over all ranks */
+static void dots(fc_flow *f, const double *x0, const double *y0,
+                 const double *x1, const double *y1, const int lo[3],
+                 const int hi[3], double *out)
+{
+	const fc_grid *g = f->g;
+	const int nj = hi[1] - lo[1], nk = hi[2] - lo[2], ni = hi[0] - lo[0];
+	const long nlines = (long)nj * nk;
+	double s0 = 0, s1 = 0;
+#pragma omp parallel for schedule(static) reduction(+ : s0, s1) if (nlines * ni > f->omp_min)
+	for (long L = 0; L < nlines; L++) {
+		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
+		long base = (long)FC_IDX_RAW(g, lo[0], j, k);
+		for (int i = 0; i < ni; i++) {
+			s0 += x0[base + i] * y0[base + i];
+			if (x1)
+				s1 += x1[base + i] * y1[base + i];
+		}
+	}
+	out[0] = s0;
+	out[1] = s1;
+	fc_grid_sum(g, out, 2);
+}
+
+/* z = M^-1 r: `sweeps` line sweeps on A z = r from z = 0 */
+static fc_status precond(fc_flow *f, fc_grid_loc loc, const double *r,
+                         double *z, const int lo[3], const int hi[3],
+                         int sweeps)
+{
+	double *b = f->b;
+	memset(z, 0, f->g->ntot * sizeof *z);
+	f->b = (double *)r;
+	fc_status s = fc_flow_line_sweeps(f, loc, z, lo, hi, sweeps);
+	f->b = b;
+	if (s == FC_OK)
+		s = exchange(f, loc, z);
+	return s;
+}
+
+fc_status fc_flow_bicgstab(fc_flow *f, fc_grid_loc loc, double *x,
+                           const int lo[3], const int hi[3], int sweeps,
+                           int maxit, double rtol, int *iters, double *rel)
+{
+	const fc_grid *g = f->g;
+	*iters = 0;
+	*rel = 0;
+	for (int a = 0; a < 3; a++)
+		if (hi[a] <= lo[a])
+			return FC_OK;
+	if (!f->kv[0]) {
+		for (int q = 0; q < FC_FLOW_KRYLOV_VECS; q++)
+			FC_TRY(fc_grid_alloc(g, &f->kv[q]));
+	}
+	double *r = f->kv[0], *rh = f->kv[1], *p = f->kv[2], *v = f->kv[3],
+	       *y = f->kv[4], *s = f->kv[5], *t = f->kv[6], *z = f->kv[7];
+	const size_t n = g->ntot;
+	const double *b = f->b;
+	FC_TRY(exchange(f, loc, x));
+	matvec(f, x, r, lo, hi);
+	for (size_t q = 0; q < n; q++)
+		r[q] = b[q] - r[q];
+	/* r outside [lo, hi) is garbage from the ghosts: dots skip it */
+	memcpy(rh, r, n * sizeof *r);
+	memset(p, 0, n * sizeof *p);
+	memset(v, 0, n * sizeof *v);
+	double d[2];
+	dots(f, r, r, b, b, lo, hi, d);
+	double r0 = sqrt(d[0]), bn = sqrt(d[1]);
+	if (!(r0 > 0))
+		return FC_OK;
+	double rho = 1, alpha = 1, omega = 1, rn = r0;
+	int it = 0;
+	while (it < maxit && rn > rtol * r0 && rn > 1e-15 * bn) {
+		dots(f, rh, r, NULL, NULL, lo, hi, d);
+		double rho1 = d[0];
+		if (!(fabs(rho1) > 0))
+			break; /* breakdown: keep the iterate */
+		double beta = (rho1 / rho) * (alpha / omega);
+		rho = rho1;
+		for (size_t q = 0; q < n; q++)
+			p[q] = r[q] + beta * (p[q] - omega * v[q]);
+		FC_TRY(precond(f, loc, p, y, lo, hi, sweeps));
+		matvec(f, y, v, lo, hi);
+		dots(f, rh, v, NULL, NULL, lo, hi, d);
+		if (!(fabs(d[0]) > 0))
+			break;
+		alpha = rho / d[0];
+		for (size_t q = 0; q < n; q++)
+			s[q] = r[q] - alpha * v[q];
+		FC_TRY(precond(f, loc, s, z, lo, hi, sweeps));
+		matvec(f, z, t, lo, hi);
+		dots(f, t, s, t, t, lo, hi, d);
+		omega = d[1] > 0 ? d[0] / d[1] : 0;
+		for (size_t q = 0; q < n; q++) {
+			x[q] += alpha * y[q] + omega * z[q];
+			r[q] = s[q] - omega * t[q];
+		}
+		it++;
+		dots(f, r, r, NULL, NULL, lo, hi, d);
+		rn = sqrt(d[0]);
+		if (!(fabs(omega) > 0) || !isfinite(rn))
+			break;
+	}
+	FC_TRY(exchange(f, loc, x));
+	*iters = it;
+	*rel = rn / r0;
 	return FC_OK;
 }

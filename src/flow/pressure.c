@@ -478,3 +478,79 @@ fc_status fc_flow_correct(fc_flow *f)
 	FC_TRY(fc_flow_fill_cell(f, f->p, 1, 1.0));
 	return FC_OK;
 }
+
+/* ------------------------------------------------------------------ projection */
+
+fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
+                          double *after)
+{
+	const fc_grid *g = f->g;
+	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
+	FC_CHECK(rtol > 0 && rtol < 1, FC_ERR_ARG,
+	         "flow: projection tolerance %g must lie in (0, 1)", rtol);
+	/* the pressure-correction system on the current velocity (us = u:
+	 * the system's right-hand side is the divergence of the corrected
+	 * field), with the momentum's D of the last iteration as weights */
+	double r0 = 0, r1 = 0;
+	for (int pass = 0; pass < 2; pass++) {
+		for (int c = 0; c < 3; c++)
+			memcpy(f->us[c], f->u[c], g->ntot * sizeof(double));
+		FC_TRY(fc_flow_assemble_pressure(f, &r0));
+		if (!(r0 > 1e-13)) {
+			/* divergence-free already (or no flow): a relative
+			 * tolerance on round-off would only spin the solver */
+			if (before)
+				*before = r0;
+			if (after)
+				*after = r0;
+			return FC_OK;
+		}
+		if (f->have_D)
+			break;
+		/* a state read from file: one iteration gives the weights */
+		fc_flow_iter it;
+		FC_TRY(fc_flow_iterate(f, &it));
+	}
+	double save_tol = f->o.p_rtol;
+	int save_it = f->o.p_maxit;
+	f->o.p_rtol = rtol;
+	f->o.p_maxit = 10 * save_it > 2000 ? 10 * save_it : 2000;
+	int its = 0;
+	double rel = 0;
+	fc_status s = fc_psolver_solve(f, f->ps, f->pc, 1, &its, &rel);
+	/* hypre keeps the tolerance of its set-up: the iteration's own
+	 * solver is set up again at its next call */
+	f->o.p_rtol = save_tol;
+	f->o.p_maxit = save_it;
+#ifdef FC_HAVE_MPI
+	if (f->ps->kind != FC_PSOLVER_MG)
+		hypre_free_solver(f->ps);
+#endif
+	FC_TRY(s);
+	/* the velocity alone is corrected: p keeps the iteration's value */
+	FC_TRY(fc_flow_fill_cell(f, f->pc, 1, 0.0));
+	for (int c = 0; c < 3; c++) {
+		int lo[3], hi[3];
+		fc_grid_owned(g, (fc_grid_loc)c, lo, hi);
+		const double *us = f->us[c], *D = f->D[c], *pc = f->pc;
+		double *u = f->u[c];
+		for (int k = lo[2]; k < hi[2]; k++)
+			for (int j = lo[1]; j < hi[1]; j++)
+				for (int i = lo[0]; i < hi[0]; i++) {
+					long P = (long)FC_IDX_RAW(g, i, j, k);
+					u[P] = us[P] + D[P] * (pc[P - st[c]] - pc[P]);
+				}
+		FC_TRY(fc_flow_fill_velocity(f, c, u));
+	}
+	for (int c = 0; c < 3; c++)
+		memcpy(f->us[c], f->u[c], g->ntot * sizeof(double));
+	FC_TRY(fc_flow_assemble_pressure(f, &r1));
+	fc_log(FC_LOG_DEBUG, "flow: projection: continuity %.3e -> %.3e (%d "
+	       "iterations, relative residual %.2e)", r0, r1, its, rel);
+	if (before)
+		*before = r0;
+	if (after)
+		*after = r1;
+	return FC_OK;
+}
+

@@ -124,7 +124,18 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 	fc_grid_max(g, &scale, 1);
 	double res = 0;
 	FC_TRY(fc_flow_relax(f, -1, phi, o->relax, scale, lo, hi, &res));
-	FC_TRY(fc_flow_line_sweeps(f, FC_LOC_CELL, phi, lo, hi, o->sweeps));
+	if (o->krylov_maxit > 0) {
+		int its;
+		double rel;
+		FC_TRY(fc_flow_bicgstab(f, FC_LOC_CELL, phi, lo, hi, o->sweeps,
+		                        o->krylov_maxit, o->krylov_rtol, &its,
+		                        &rel));
+		if (o->krylov_its)
+			*o->krylov_its += its;
+	} else {
+		FC_TRY(fc_flow_line_sweeps(f, FC_LOC_CELL, phi, lo, hi,
+		                           o->sweeps));
+	}
 	FC_TRY(fill_scalar(f, o, phi));
 	if (residual)
 		*residual = res;

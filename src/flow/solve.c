@@ -96,6 +96,7 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 		                              (f->mu_uniform ? 0 : 8));
 		f->tm.bytes_msolve += n * 80.0 * f->o.momentum_sweeps;
 	}
+	f->have_D = 1;
 	double td = fc_time_now();
 	FC_TRY(fc_flow_assemble_pressure(f, &it->res[3]));
 	double te = fc_time_now();

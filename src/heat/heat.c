@@ -26,8 +26,11 @@ void fc_heat_opts_default(fc_heat_opts *o)
 	o->tol = 1e-8;
 	o->qtol = 1e-5;
 	o->sweeps = 4;
+	o->krylov = 20;
+	o->krylov_rtol = 1e-3;
 	o->nbins = 40;
 	o->hist_max = 4;
+	o->project = 1;
 }
 
 fc_status fc_heat_opts_from_params(const fc_params *p, fc_heat_opts *o)
@@ -42,6 +45,9 @@ fc_status fc_heat_opts_from_params(const fc_params *p, fc_heat_opts *o)
 	o->tol = p->heat.tol;
 	o->qtol = p->heat.flux_tol;
 	o->sweeps = (int)p->heat.sweeps;
+	o->krylov = (int)p->heat.krylov;
+	o->krylov_rtol = p->heat.krylov_rtol;
+	o->project = p->heat.project;
 	o->nbins = (int)p->heat.hist_bins;
 	o->hist_max = p->heat.hist_max;
 	o->vapour = p->vapour.enabled;
@@ -408,7 +414,10 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 {
 	FC_CHECK(f && ib && o && out, FC_ERR_ARG, "heat: missing argument");
 	FC_CHECK(o->k > 0 && o->cp > 0 && o->prt > 0 && o->max_iter >= 1 &&
-	                 o->sweeps >= 1 && o->nbins >= 1 && o->hist_max > 0,
+	                 o->sweeps >= 1 && o->nbins >= 1 && o->hist_max > 0 &&
+	                 o->krylov >= 0 &&
+	                 (o->krylov == 0 ||
+	                  (o->krylov_rtol > 0 && o->krylov_rtol < 1)),
 	         FC_ERR_ARG, "heat: properties and counts must be positive");
 	FC_CHECK(o->tri_t_wall || fabs(o->t_fruit - o->t_in) > 1e-9, FC_ERR_ARG,
 	         "heat: fruit and inlet temperatures are equal (%g degC): h "
@@ -418,6 +427,14 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	                        o->skin >= 0),
 	         FC_ERR_ARG, "heat: vapour parameters out of range");
 	*out = NULL;
+	if (o->project) {
+		double c0, c1;
+		FC_TRY(fc_flow_project(f, 1e-9, &c0, &c1));
+		if (c1 < c0)
+			fc_log(o->quiet ? FC_LOG_DEBUG : FC_LOG_INFO,
+			       "heat: the flow's continuity residual %.2e made "
+			       "%.2e by a projection", c0, c1);
+	}
 	const fc_grid *g = fc_flow_grid(f);
 	const fc_flow_opts *fo = fc_flow_options(f);
 	int nb = fc_ib_body_count(ib), nl;
@@ -552,6 +569,8 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	                fo->mu * o->cp / o->k};
 	st.hook = scalar_hook;
 	st.user = &ht;
+	st.krylov_maxit = o->krylov;
+	st.krylov_rtol = o->krylov_rtol;
 	sv = st;
 	sv.gamma_field = gv;
 	for (int a = 0; a < 3; a++)
@@ -635,6 +654,10 @@ again:
 			qh[2][nq] = qa[0];
 			qh[3][nq] = qa[1];
 			nq++;
+			fc_log(FC_LOG_DEBUG, "heat: iteration %d: heat out of the fruit "
+			       "%.10g, through the sides %.10g; vapour %.10g, %.10g; "
+			       "residual %.3e", it + 1, qn[0] * o->cp, qa[0] * o->cp,
+			       qn[1], qa[1], rt);
 			dq = 0;
 			for (int q = 0; q < 4; q++) {
 				if (!o->vapour && (q & 1))

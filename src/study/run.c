@@ -500,10 +500,15 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	p.study.cell *= ratio;
 	p.study.cell_far = fmax(p.study.cell_far, p.study.cell);
 	r->cell = p.study.cell;
-	uint64_t h = fc_params_hash(&p, "study,grid,flow,turb,ib,heat,vapour,cooling");
-	h = fc_hash_bytes(h, &h_in, sizeof h_in);
-	h = fc_hash_bytes(h, &r->rate, sizeof r->rate);
-	h = fc_hash_str(h, r->geometry);
+	/* the flow's inputs, and all of the run's: a change of the heat,
+	 * vapour or cooling settings alone resumes the flow from its state
+	 * and solves those again */
+	uint64_t hf = fc_params_hash(&p, "study,grid,flow,turb,ib");
+	hf = fc_hash_bytes(hf, &h_in, sizeof h_in);
+	hf = fc_hash_bytes(hf, &r->rate, sizeof r->rate);
+	hf = fc_hash_str(hf, r->geometry);
+	uint64_t hh = fc_params_hash(&p, "heat,vapour,cooling");
+	uint64_t h = fc_hash_bytes(hf, &hh, sizeof hh);
 	char metrics[4200], inputs[4200], state[4200], path[4200];
 	FC_TRY(fc_mkdir_p(r->dir));
 	snprintf(metrics, sizeof metrics, "%s/metrics.tsv", r->dir);
@@ -515,14 +520,14 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		fc_log(FC_LOG_INFO, "%s: current, skipped", r->dir);
 		return FC_OK;
 	}
-	int resume = fc_study_stamp_read(inputs) == h && fc_path_exists(state);
+	int resume = fc_study_stamp_read(inputs) == hf && fc_path_exists(state);
 	if (!resume) {
 		const char *old[] = {"state.fcs", "residuals.tsv", "metrics.tsv"};
 		for (int q = 0; q < 3; q++) {
 			snprintf(path, sizeof path, "%s/%s", r->dir, old[q]);
 			unlink(path);
 		}
-		FC_TRY(fc_study_stamp_write(inputs, h));
+		FC_TRY(fc_study_stamp_write(inputs, hf));
 	}
 
 	fc_scene *sc = NULL;

@@ -243,7 +243,8 @@ static void test_scalar(void **state)
 	so.bc[0][1] = FC_SBC_VALUE;
 	so.bc_value[0][1] = 0;
 	double res = 1;
-	for (int it = 0; it < 40 && res > 1e-12; it++)
+	int plain = 0;
+	for (; plain < 40 && res > 1e-12; plain++)
 		FC_ASSERT_OK(fc_flow_scalar_solve(f, &so, phi, &res));
 	assert_true(res < 1e-10);
 	double emax = 0;
@@ -253,6 +254,27 @@ static void test_scalar(void **state)
 		emax = fmax(emax, fabs(phi[FC_IDX(g, i, 0, 0)] - ex));
 	}
 	assert_true(emax < 0.01);
+	/* BiCGSTAB under the same sweeps: the same solution, in fewer outer
+	 * iterations */
+	double *psi;
+	FC_ASSERT_OK(fc_grid_alloc(g, &psi));
+	fc_grid_fill(g, psi, 0);
+	long kits = 0;
+	so.krylov_maxit = 50;
+	so.krylov_rtol = 1e-10;
+	so.krylov_its = &kits;
+	so.sweeps = 1;
+	res = 1;
+	int outer = 0;
+	for (; outer < 40 && res > 1e-12; outer++)
+		FC_ASSERT_OK(fc_flow_scalar_solve(f, &so, psi, &res));
+	assert_true(res < 1e-10);
+	assert_true(outer < plain);
+	assert_true(kits > 0);
+	for (int i = 0; i < 64; i++)
+		FC_ASSERT_CLOSE(psi[FC_IDX(g, i, 0, 0)], phi[FC_IDX(g, i, 0, 0)],
+		                0, 1e-9);
+	fc_grid_free(&psi);
 	fc_grid_free(&phi);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
@@ -323,6 +345,94 @@ static void test_solid_and_hooks(void **state)
 	assert_true(fc_flow_side_pressure(f, 0, 0) > fc_flow_side_pressure(f, 0, 1));
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
+}
+
+/* The projection of a flow stopped after a few iterations (its last
+ * pressure solve left a few per cent of the mass error): every fluid
+ * cell conserves mass to round-off afterwards, the inflow and the
+ * pressure are unchanged, and a second projection has nothing to do. */
+static double max_cell_divergence(const fc_flow *f, const fc_grid *g,
+                                  double *total)
+{
+	const double *u = f->u[0], *v = f->u[1], *w = f->u[2];
+	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
+	double mx = 0, tot = 0;
+	for (int k = 0; k < g->n[2]; k++)
+		for (int j = 0; j < g->n[1]; j++)
+			for (int i = 0; i < g->n[0]; i++) {
+				long P = (long)FC_IDX_RAW(g, i, j, k);
+				if (f->solid && f->solid[P])
+					continue;
+				double Ax = g->dx[1][j] * g->dx[2][k],
+				       Ay = g->dx[0][i] * g->dx[2][k],
+				       Az = g->dx[0][i] * g->dx[1][j];
+				double m = Ax * (u[P + 1] - u[P]) + Ay * (v[P + s1] - v[P]) +
+				           Az * (w[P + s2] - w[P]);
+				mx = fmax(mx, fabs(m));
+				tot += fabs(m);
+			}
+	if (total)
+		*total = tot;
+	return mx;
+}
+
+static void project_case(fc_flow_psolver ps)
+{
+	fc_grid_opts go;
+	box(&go, 24, 8, 6);
+	go.len[0] = 3;
+	fc_flow_opts o;
+	walls(&o, 0.05);
+	o.bc[0][0].type = FC_BC_INLET;
+	o.bc[0][0].vel[0] = 1.0;
+	o.bc[0][1].type = FC_BC_OUTLET;
+	o.max_iter = 6;
+	o.psolver = ps;
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	unsigned char *solid;
+	FC_ASSERT_OK(fc_flow_solid_mask(f, &solid));
+	for (int k = 0; k < 4; k++)
+		for (int j = 2; j < 6; j++)
+			for (int i = 10; i < 13; i++)
+				solid[FC_IDX(g, i, j, k)] = 1;
+	FC_ASSERT_OK(fc_flow_fields_changed(f));
+	fc_flow_stats st;
+	FC_ASSERT_OK(fc_flow_solve(f, &st));
+	double *p0;
+	FC_ASSERT_OK(fc_grid_alloc(g, &p0));
+	memcpy(p0, f->p, g->ntot * sizeof *p0);
+	double in0 = fc_flow_side_flux(f, 0, 0);
+	double d0 = max_cell_divergence(f, g, NULL);
+	assert_true(d0 > 1e-6); /* a flow that does not conserve mass yet */
+	double before, after;
+	FC_ASSERT_OK(fc_flow_project(f, 1e-12, &before, &after));
+	assert_true(before > 1e-6);
+	assert_true(after < 1e-11);
+	assert_true(max_cell_divergence(f, g, NULL) < 1e-10 * fabs(in0));
+	FC_ASSERT_CLOSE(fc_flow_side_flux(f, 0, 0), in0, 1e-14, 0);
+	FC_ASSERT_CLOSE(fc_flow_side_flux(f, 0, 1), -in0, 1e-9, 0);
+	for (size_t q = 0; q < g->ntot; q++)
+		assert_true(memcmp(&f->p[q], &p0[q], sizeof p0[q]) == 0);
+	FC_ASSERT_OK(fc_flow_project(f, 1e-12, &before, &after));
+	assert_true(before < 1e-11 && after <= before);
+	/* the iteration goes on as before (its solver set up again) */
+	fc_flow_iter it;
+	FC_ASSERT_OK(fc_flow_iterate(f, &it));
+	assert_true(it.p_res <= o.p_rtol);
+	fc_grid_free(&p0);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+static void test_project(void **state)
+{
+	(void)state;
+	project_case(FC_PSOLVER_MG);
+	if (fc_grid_have_mpi())
+		project_case(FC_PSOLVER_HYPRE_PCG);
 }
 
 /* A baffle of blocked x faces with an opening: no flow through it, mass
@@ -596,6 +706,7 @@ int main(void)
 		cmocka_unit_test(test_couette),
 		cmocka_unit_test(test_scalar),
 		cmocka_unit_test(test_solid_and_hooks),
+		cmocka_unit_test(test_project),
 		cmocka_unit_test(test_face_mask),
 		cmocka_unit_test(test_visc_transpose),
 		cmocka_unit_test(test_threads),

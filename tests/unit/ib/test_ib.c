@@ -182,6 +182,13 @@ static void test_psat(void **state)
 
 /* A sphere off the centre of a cube with an inlet and an outlet face and
  * no flow: the pure-conduction case of the heat tests. */
+static void still(void *user, const double x[3], double vel[3])
+{
+	(void)user;
+	(void)x;
+	vel[0] = vel[1] = vel[2] = 0;
+}
+
 static void conduction_sphere(fc_grid **g, fc_flow **f, fc_ib **ib)
 {
 	*g = cube_grid(16, -1, 2);
@@ -190,6 +197,9 @@ static void conduction_sphere(fc_grid **g, fc_flow **f, fc_ib **ib)
 	fo.bc[0][0].type = FC_BC_INLET;
 	fo.bc[0][1].type = FC_BC_OUTLET;
 	FC_ASSERT_OK(fc_flow_create(*g, &fo, f));
+	/* no flow: the inlet (a value side for the scalars) at rest, not at
+	 * the default velocity, which would enter cells at rest */
+	FC_ASSERT_OK(fc_flow_set_profile(*f, 0, 0, still, NULL));
 	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
 	double r = 0.45;
 	FC_ASSERT_OK(fc_ib_create_spheres(*g, NULL, 1, &c, &r, NULL, ib));
@@ -287,7 +297,7 @@ static void test_heat_wall_pattern(void **state)
  * may still move: pure conduction from a sphere under one line sweep per
  * iteration converges slowly (about 0.83 per 10 iterations), and a solve
  * stopped at qtol = 1e-4 must lie within 2 qtol of the solve run to 1e-12,
- * in well under half its iterations. (It stops at 539 of 1549 iterations
+ * in well under half its iterations. (It stops at 539 of 1559 iterations
  * with 0.9e-4; the former test, the change over 10 iterations below qtol,
  * stopped at 450 with 4.6e-4.) */
 static void test_heat_stop_estimate(void **state)
@@ -303,6 +313,7 @@ static void test_heat_stop_estimate(void **state)
 	ho.t_in = 0;
 	ho.t_fruit = 1;
 	ho.sweeps = 1;
+	ho.krylov = 0; /* the plain sweeps: BiCGSTAB has no slow mode here */
 	ho.tol = 1; /* the residual never stops it here */
 	ho.qtol = 1e-12;
 	ho.max_iter = 4000;
@@ -322,6 +333,40 @@ static void test_heat_stop_estimate(void **state)
 	fc_heat_result_destroy(&href);
 	fc_heat_result_destroy(&h);
 	fc_heat_result_destroy(&h20);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* BiCGSTAB (the default) and the plain sweeps reach the same fluxes on
+ * the conduction sphere, BiCGSTAB in a fraction of the outer
+ * iterations. */
+static void test_heat_krylov(void **state)
+{
+	(void)state;
+	fc_grid *g;
+	fc_flow *f;
+	fc_ib *ib;
+	conduction_sphere(&g, &f, &ib);
+	fc_heat_opts ho;
+	fc_heat_opts_default(&ho);
+	ho.t_in = 0;
+	ho.t_fruit = 1;
+	ho.tol = 1e-12;
+	ho.qtol = 1e-9;
+	ho.max_iter = 4000;
+	fc_heat_result *hk, *hs;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hk));
+	ho.krylov = 0;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hs));
+	FC_ASSERT_CLOSE(hk->q, hs->q, 1e-7, 0);
+	FC_ASSERT_CLOSE(hk->m, hs->m, 1e-7, 0);
+	assert_true(hk->iterations * 5 < hs->iterations);
+	assert_true(fabs(hk->heat.imbalance) < 1e-7);
+	fc_heat_result_destroy(&hk);
+	fc_heat_result_destroy(&hs);
+	ho.krylov = -1;
+	FC_ASSERT_FAILS(fc_heat_solve(f, ib, &ho, &hk), FC_ERR_ARG, "positive");
 	fc_ib_destroy(&ib);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
@@ -436,6 +481,7 @@ static void test_heat_unbalanced_flow(void **state)
 	ho.t_in = 0;
 	ho.t_fruit = 1;
 	ho.max_iter = 3000;
+	ho.project = 0; /* transport on the unbalanced flow as it is */
 	fc_heat_result *hr;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hr));
 	assert_int_equal(hr->bounded, 1);
@@ -449,6 +495,22 @@ static void test_heat_unbalanced_flow(void **state)
 				assert_true(hr->T[P] > -1e-6 && hr->T[P] < 1 + 1e-6);
 			}
 	assert_true(hr->q > 0);
+	/* projected first (the default), the same flow's mass error is gone:
+	 * the conservative form is bounded and the balance closes */
+	ho.project = 1;
+	fc_heat_result *hp;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hp));
+	assert_int_equal(hp->bounded, 0);
+	assert_true(fabs(hp->heat.imbalance) < 1e-6);
+	assert_true(fabs(hr->heat.imbalance) > 1e-2); /* it did not, before */
+	for (int k = 0; k < g->n[2]; k++)
+		for (int j = 0; j < g->n[1]; j++)
+			for (int i = 0; i < g->n[0]; i++) {
+				size_t P = FC_IDX(g, i, j, k);
+				if (!cls[P])
+					assert_true(hp->T[P] > -1e-6 && hp->T[P] < 1 + 1e-6);
+			}
+	fc_heat_result_destroy(&hp);
 	fc_heat_result_destroy(&hr);
 	fc_ib_destroy(&ib);
 	fc_flow_destroy(&f);
@@ -465,6 +527,7 @@ int main(void)
 		cmocka_unit_test(test_psat),
 		cmocka_unit_test(test_heat_wall_pattern),
 		cmocka_unit_test(test_heat_stop_estimate),
+		cmocka_unit_test(test_heat_krylov),
 		cmocka_unit_test(test_heat_unbalanced_flow),
 		cmocka_unit_test(test_pressure_solves_graded),
 	};
