@@ -446,15 +446,15 @@ typedef struct fc_flow_scalar_opts {
 	 * at the price of conservation by the size of its continuity error;
 	 * 0 (default): the conservative form. */
 	int bounded;
-	/** > 0: solve each outer iteration's linear system by BiCGSTAB,
-	 * preconditioned by `sweeps` line sweeps, at most this many
-	 * iterations or to `krylov_rtol` (relative); 0 (default): `sweeps`
-	 * line sweeps alone. Slow modes of the plain sweeps (heat carried
-	 * through recirculating or slow air) die in a few Krylov
-	 * iterations. */
+	/** > 0: solve each outer iteration's linear system by one cycle of
+	 * GMRES right-preconditioned by `sweeps` line sweeps, at most this
+	 * many iterations (and basis vectors) or to `krylov_rtol`
+	 * (relative); 0 (default): `sweeps` line sweeps alone. Slow modes of
+	 * the plain sweeps (heat carried through slow air) die in a few
+	 * Krylov iterations where the preconditioner captures the rest. */
 	int krylov_maxit;
 	double krylov_rtol;
-	long *krylov_its;      /**< optional: BiCGSTAB iterations added here */
+	long *krylov_its;      /**< optional: GMRES iterations added here */
 } fc_flow_scalar_opts;
 
 /** Defaults: Γ = 0, automatic boundaries (value 0), relax 1, 4 sweeps,

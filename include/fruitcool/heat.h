@@ -73,9 +73,9 @@ typedef struct fc_heat_opts {
 	                        estimate from their last changes, docs/heat.md) */
 	int sweeps;        /**< line sweeps per outer iteration, or per
 	                        application of the preconditioner */
-	int krylov;        /**< BiCGSTAB iterations at most per outer
+	int krylov;        /**< GMRES iterations at most per outer
 	                        iteration, 0: the line sweeps alone */
-	double krylov_rtol; /**< BiCGSTAB's relative tolerance */
+	double krylov_rtol; /**< GMRES's relative tolerance */
 	int nbins;         /**< bins of the h / mean(h) histogram */
 	double hist_max;   /**< upper end of the histogram [-] (lower is 0) */
 	/** Wall law at the fruit surfaces (turbulent flow): NULL keeps the

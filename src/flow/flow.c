@@ -527,8 +527,9 @@ void fc_flow_destroy(fc_flow **fp)
 	fc_free(f->solid);
 	for (int a = 0; a < 3; a++)
 		fc_free(f->fblock[a]);
-	for (int q = 0; q < FC_FLOW_KRYLOV_VECS; q++)
+	for (int q = 0; q < f->nkv; q++)
 		fc_grid_free(&f->kv[q]);
+	fc_free(f->kv);
 	fc_free(f->scratch);
 	fc_free(f->partial);
 	fc_free(f->mon_hist);

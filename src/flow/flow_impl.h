@@ -12,7 +12,6 @@
  * not scheduled holds up every barrier; `ctest -j2` with 2 threads per
  * test is such a case). Grids of production size are far above it. */
 #define FC_OMP_MIN 131072L
-#define FC_FLOW_KRYLOV_VECS 8
 
 /* Geometric tables of one kind of control volume (a velocity component's
  * or a cell's), 1D per axis, indexed by local node index along that axis
@@ -66,7 +65,8 @@ struct fc_flow {
 	double *mu;     /* effective dynamic viscosity */
 	double *D[3];   /* SIMPLE(C) velocity-correction coefficients */
 	int have_D;     /* D set by an iteration of this process */
-	double *kv[FC_FLOW_KRYLOV_VECS]; /* BiCGSTAB vectors (scalars), lazily */
+	double **kv;    /* GMRES basis of the scalars (nkv vectors), lazily */
+	int nkv;
 	double *ap, *an[6], *b; /* the current linear system */
 	unsigned char *solid;   /* solid-cell mask (NULL: none) */
 	unsigned char *fblock[3]; /* blocked faces per axis (NULL: none) */
@@ -178,13 +178,14 @@ fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
 /* Zebra x-line Gauss-Seidel sweeps on f's system for x over [lo, hi). */
 fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
                               const int lo[3], const int hi[3], int sweeps);
-/* BiCGSTAB on f's system for x over [lo, hi), right-preconditioned by
- * `sweeps` line sweeps from zero; stops at `maxit` iterations or a
- * residual below rtol times the first. The system's rows outside
- * [lo, hi) must not couple into it (boundary coefficients folded). */
-fc_status fc_flow_bicgstab(fc_flow *f, fc_grid_loc loc, double *x,
-                           const int lo[3], const int hi[3], int sweeps,
-                           int maxit, double rtol, int *iters, double *rel);
+/* One cycle of GMRES(m) on f's system for x over [lo, hi), right-
+ * preconditioned by `sweeps` line sweeps from zero; stops at m
+ * iterations or a residual below rtol times the first. The system's rows
+ * outside [lo, hi) must not couple into it (boundary coefficients
+ * folded). */
+fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
+                        const int lo[3], const int hi[3], int sweeps, int m,
+                        double rtol, int *iters, double *rel);
 
 /* ---------------------------------------------------------------- pressure.c */
 

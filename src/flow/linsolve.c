@@ -196,7 +196,7 @@ fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
 	return FC_OK;
 }
 
-/* ------------------------------------------------------------------ BiCGSTAB */
+/* ------------------------------------------------------------------ GMRES */
 
 /* y = A x over [lo, hi) (a_P x_P - sum a_nb x_nb); x's halo must be
  * current. */
@@ -263,9 +263,9 @@ static fc_status precond(fc_flow *f, fc_grid_loc loc, const double *r,
 	return s;
 }
 
-fc_status fc_flow_bicgstab(fc_flow *f, fc_grid_loc loc, double *x,
-                           const int lo[3], const int hi[3], int sweeps,
-                           int maxit, double rtol, int *iters, double *rel)
+fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
+                        const int lo[3], const int hi[3], int sweeps, int m,
+                        double rtol, int *iters, double *rel)
 {
 	const fc_grid *g = f->g;
 	*iters = 0;
@@ -273,62 +273,96 @@ fc_status fc_flow_bicgstab(fc_flow *f, fc_grid_loc loc, double *x,
 	for (int a = 0; a < 3; a++)
 		if (hi[a] <= lo[a])
 			return FC_OK;
-	if (!f->kv[0]) {
-		for (int q = 0; q < FC_FLOW_KRYLOV_VECS; q++)
+	FC_CHECK(m >= 1, FC_ERR_ARG, "flow: GMRES needs at least one iteration");
+	if (f->nkv < m + 2) {
+		/* the basis v_1 .. v_{m+1} and a work vector */
+		for (int q = 0; q < f->nkv; q++)
+			fc_grid_free(&f->kv[q]);
+		fc_free(f->kv);
+		f->nkv = 0;
+		f->kv = fc_calloc((size_t)m + 2, sizeof *f->kv);
+		FC_CHECK(f->kv, FC_ERR_NOMEM, "flow: out of memory");
+		for (int q = 0; q < m + 2; q++)
 			FC_TRY(fc_grid_alloc(g, &f->kv[q]));
+		f->nkv = m + 2;
 	}
-	double *r = f->kv[0], *rh = f->kv[1], *p = f->kv[2], *v = f->kv[3],
-	       *y = f->kv[4], *s = f->kv[5], *t = f->kv[6], *z = f->kv[7];
+	double **V = f->kv, *w = f->kv[m + 1];
+	/* Hessenberg matrix (column-major, (m + 1) x m), Givens rotations,
+	 * the rotated right-hand side */
+	double *H = fc_calloc((size_t)(m + 1) * (size_t)m + 3 * (size_t)(m + 1),
+	                      sizeof *H);
+	FC_CHECK(H, FC_ERR_NOMEM, "flow: out of memory");
+	double *cs = H + (size_t)(m + 1) * m, *sn = cs + m + 1, *gv = sn + m + 1;
 	const size_t n = g->ntot;
-	const double *b = f->b;
-	FC_TRY(exchange(f, loc, x));
-	matvec(f, x, r, lo, hi);
+	fc_status st = FC_OK;
+	FC_TRY_GOTO(st, exchange(f, loc, x), done);
+	matvec(f, x, V[0], lo, hi);
 	for (size_t q = 0; q < n; q++)
-		r[q] = b[q] - r[q];
-	/* r outside [lo, hi) is garbage from the ghosts: dots skip it */
-	memcpy(rh, r, n * sizeof *r);
-	memset(p, 0, n * sizeof *p);
-	memset(v, 0, n * sizeof *v);
+		V[0][q] = f->b[q] - V[0][q];
 	double d[2];
-	dots(f, r, r, b, b, lo, hi, d);
-	double r0 = sqrt(d[0]), bn = sqrt(d[1]);
-	if (!(r0 > 0))
-		return FC_OK;
-	double rho = 1, alpha = 1, omega = 1, rn = r0;
-	int it = 0;
-	while (it < maxit && rn > rtol * r0 && rn > 1e-15 * bn) {
-		dots(f, rh, r, NULL, NULL, lo, hi, d);
-		double rho1 = d[0];
-		if (!(fabs(rho1) > 0))
-			break; /* breakdown: keep the iterate */
-		double beta = (rho1 / rho) * (alpha / omega);
-		rho = rho1;
-		for (size_t q = 0; q < n; q++)
-			p[q] = r[q] + beta * (p[q] - omega * v[q]);
-		FC_TRY(precond(f, loc, p, y, lo, hi, sweeps));
-		matvec(f, y, v, lo, hi);
-		dots(f, rh, v, NULL, NULL, lo, hi, d);
-		if (!(fabs(d[0]) > 0))
-			break;
-		alpha = rho / d[0];
-		for (size_t q = 0; q < n; q++)
-			s[q] = r[q] - alpha * v[q];
-		FC_TRY(precond(f, loc, s, z, lo, hi, sweeps));
-		matvec(f, z, t, lo, hi);
-		dots(f, t, s, t, t, lo, hi, d);
-		omega = d[1] > 0 ? d[0] / d[1] : 0;
-		for (size_t q = 0; q < n; q++) {
-			x[q] += alpha * y[q] + omega * z[q];
-			r[q] = s[q] - omega * t[q];
+	dots(f, V[0], V[0], NULL, NULL, lo, hi, d);
+	double beta = sqrt(d[0]);
+	if (!(beta > 0) || !isfinite(beta))
+		goto done;
+	for (size_t q = 0; q < n; q++)
+		V[0][q] /= beta;
+	gv[0] = beta;
+	int k = 0;
+	double res = beta;
+	while (k < m) {
+		/* w = A M^-1 v_k, orthogonalised against the basis (modified
+		 * Gram-Schmidt) */
+		FC_TRY_GOTO(st, precond(f, loc, V[k], w, lo, hi, sweeps), done);
+		matvec(f, w, V[k + 1], lo, hi);
+		double *vn = V[k + 1], *h = H + (size_t)k * (m + 1);
+		for (int i = 0; i <= k; i++) {
+			dots(f, vn, V[i], NULL, NULL, lo, hi, d);
+			h[i] = d[0];
+			for (size_t q = 0; q < n; q++)
+				vn[q] -= h[i] * V[i][q];
 		}
-		it++;
-		dots(f, r, r, NULL, NULL, lo, hi, d);
-		rn = sqrt(d[0]);
-		if (!(fabs(omega) > 0) || !isfinite(rn))
+		dots(f, vn, vn, NULL, NULL, lo, hi, d);
+		h[k + 1] = sqrt(d[0]);
+		if (h[k + 1] > 0)
+			for (size_t q = 0; q < n; q++)
+				vn[q] /= h[k + 1];
+		/* the earlier rotations on the new column, and its own */
+		for (int i = 0; i < k; i++) {
+			double t = cs[i] * h[i] + sn[i] * h[i + 1];
+			h[i + 1] = -sn[i] * h[i] + cs[i] * h[i + 1];
+			h[i] = t;
+		}
+		double r = hypot(h[k], h[k + 1]);
+		cs[k] = r > 0 ? h[k] / r : 1;
+		sn[k] = r > 0 ? h[k + 1] / r : 0;
+		h[k] = r;
+		h[k + 1] = 0;
+		gv[k + 1] = -sn[k] * gv[k];
+		gv[k] *= cs[k];
+		res = fabs(gv[k + 1]);
+		k++;
+		if (!(res > rtol * beta) || !(r > 0))
 			break;
 	}
-	FC_TRY(exchange(f, loc, x));
-	*iters = it;
-	*rel = rn / r0;
-	return FC_OK;
+	/* y from the triangle, x += M^-1 (V y) */
+	for (int i = k - 1; i >= 0; i--) {
+		double t = gv[i];
+		for (int j = i + 1; j < k; j++)
+			t -= H[(size_t)j * (m + 1) + i] * gv[j];
+		double hii = H[(size_t)i * (m + 1) + i];
+		gv[i] = fabs(hii) > 0 ? t / hii : 0;
+	}
+	memset(w, 0, n * sizeof *w);
+	for (int i = 0; i < k; i++)
+		for (size_t q = 0; q < n; q++)
+			w[q] += gv[i] * V[i][q];
+	FC_TRY_GOTO(st, precond(f, loc, w, V[0], lo, hi, sweeps), done);
+	for (size_t q = 0; q < n; q++)
+		x[q] += V[0][q];
+	FC_TRY_GOTO(st, exchange(f, loc, x), done);
+	*iters = k;
+	*rel = res / beta;
+done:
+	fc_free(H);
+	return st;
 }

@@ -127,11 +127,12 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 	if (o->krylov_maxit > 0) {
 		int its;
 		double rel;
-		FC_TRY(fc_flow_bicgstab(f, FC_LOC_CELL, phi, lo, hi, o->sweeps,
-		                        o->krylov_maxit, o->krylov_rtol, &its,
-		                        &rel));
+		FC_TRY(fc_flow_gmres(f, FC_LOC_CELL, phi, lo, hi, o->sweeps,
+		                     o->krylov_maxit, o->krylov_rtol, &its, &rel));
 		if (o->krylov_its)
 			*o->krylov_its += its;
+		fc_log(FC_LOG_DEBUG, "flow: scalar: GMRES %d iterations, "
+		       "residual %.2e of its first", its, rel);
 	} else {
 		FC_TRY(fc_flow_line_sweeps(f, FC_LOC_CELL, phi, lo, hi,
 		                           o->sweeps));

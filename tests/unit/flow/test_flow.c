@@ -254,7 +254,7 @@ static void test_scalar(void **state)
 		emax = fmax(emax, fabs(phi[FC_IDX(g, i, 0, 0)] - ex));
 	}
 	assert_true(emax < 0.01);
-	/* BiCGSTAB under the same sweeps: the same solution, in fewer outer
+	/* GMRES under the same sweeps: the same solution, in fewer outer
 	 * iterations */
 	double *psi;
 	FC_ASSERT_OK(fc_grid_alloc(g, &psi));

@@ -313,7 +313,7 @@ static void test_heat_stop_estimate(void **state)
 	ho.t_in = 0;
 	ho.t_fruit = 1;
 	ho.sweeps = 1;
-	ho.krylov = 0; /* the plain sweeps: BiCGSTAB has no slow mode here */
+	ho.krylov = 0; /* the plain sweeps: GMRES has no slow mode here */
 	ho.tol = 1; /* the residual never stops it here */
 	ho.qtol = 1e-12;
 	ho.max_iter = 4000;
@@ -338,8 +338,8 @@ static void test_heat_stop_estimate(void **state)
 	fc_grid_destroy(&g);
 }
 
-/* BiCGSTAB (the default) and the plain sweeps reach the same fluxes on
- * the conduction sphere, BiCGSTAB in a fraction of the outer
+/* GMRES (the default) and the plain sweeps reach the same fluxes on
+ * the conduction sphere, GMRES in a fraction of the outer
  * iterations. */
 static void test_heat_krylov(void **state)
 {
