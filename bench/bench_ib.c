@@ -103,6 +103,10 @@ int main(int argc, char **argv)
 		ho.vapour = 0;
 		ho.max_iter = niter;
 		ho.tol = 0;
+		/* the plain outer iteration (the line sweeps, on the flow as
+		 * it is): the figure of docs/benchmarks.md */
+		ho.krylov = 0;
+		ho.project = 0;
 		fc_heat_result *hr;
 		fc_log_set_level(FC_LOG_ERROR);
 		t0 = fc_time_now();

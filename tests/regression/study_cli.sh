@@ -53,6 +53,14 @@ cp run/pack/scene.fcs scene.before
 grep -q "pack: current, skipped" err3.txt || { cat err3.txt; fail "packing was redone"; }
 grep -q "cfd/fruit-2: current" err3.txt && fail "CFD was not redone"
 cmp -s scene.before run/pack/scene.fcs || fail "scene changed"
+grep -q "resuming at iteration" err3.txt && fail "a changed flow input resumed the old flow"
+
+# 3b. a changed heat setting alone solves the heat again on the stored flow
+"$bin" run tiny.ini --out run --set study.plane_gap=0.025 --set heat.krylov=10 \
+	> run3b.txt 2> err3b.txt || { cat err3b.txt; fail "heat redo"; }
+grep -q "cfd/fruit-2: current" err3b.txt && fail "the heat was not solved again"
+grep -q "cfd/fruit-2: resuming at iteration" err3b.txt || { cat err3b.txt; fail "a heat change started the flow again"; }
+[ -s run/cfd/fruit-2/metrics.tsv ] || fail "heat redo left no metrics"
 
 # 4. kill -9 in the middle of a CFD run, then resume
 "$bin" run tiny.ini --out kill --set flow.max_iter=400 --set flow.tol=1e-12 \
