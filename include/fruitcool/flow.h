@@ -411,9 +411,10 @@ FC_API double fc_flow_probe(fc_flow *f, int c, const double x[3]);
  * momentum weights D. Pressure is left as is. Scalars transported on the
  * result conserve what they carry cell by cell, whatever the flow's
  * convergence. `*before`, `*after` (may be NULL): the normalised
- * continuity residual before and after. Where no iteration has run in
- * this process yet (a state read from file), one runs first for D.
- * Collective.
+ * continuity residual before and after. A field whose residual is
+ * below 1e-8 already is left alone (a repeated call costs one
+ * assembly). Where no iteration has run in this process yet (a state
+ * read from file), one runs first for D. Collective.
  */
 FC_API fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
                                  double *after);

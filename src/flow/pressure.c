@@ -419,7 +419,8 @@ fc_status fc_flow_assemble_pressure(fc_flow *f, double *res)
 
 /* ------------------------------------------------------------------ correction */
 
-fc_status fc_flow_correct(fc_flow *f)
+/* u = u* + D grad p' on every owned face (p' ghosts filled first). */
+static fc_status correct_velocity(fc_flow *f)
 {
 	const fc_grid *g = f->g;
 	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
@@ -442,6 +443,13 @@ fc_status fc_flow_correct(fc_flow *f)
 		}
 		FC_TRY(fc_flow_fill_velocity(f, c, u));
 	}
+	return FC_OK;
+}
+
+fc_status fc_flow_correct(fc_flow *f)
+{
+	const fc_grid *g = f->g;
+	FC_TRY(correct_velocity(f));
 	const double ap_ = f->o.relax_p;
 	double *p = f->p;
 	const double *pc = f->pc;
@@ -485,7 +493,6 @@ fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
                           double *after)
 {
 	const fc_grid *g = f->g;
-	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
 	FC_CHECK(rtol > 0 && rtol < 1, FC_ERR_ARG,
 	         "flow: projection tolerance %g must lie in (0, 1)", rtol);
 	/* the pressure-correction system on the current velocity (us = u:
@@ -496,8 +503,10 @@ fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
 		for (int c = 0; c < 3; c++)
 			memcpy(f->us[c], f->u[c], g->ntot * sizeof(double));
 		FC_TRY(fc_flow_assemble_pressure(f, &r0));
-		if (!(r0 > 1e-13)) {
-			/* divergence-free already (or no flow): a relative
+		if (!(r0 > 1e-8)) {
+			/* divergence-free already (a mass error below 1e-8 of
+			 * the throughput, as a projection leaves it on a large
+			 * grid), or no flow: nothing to gain, and a relative
 			 * tolerance on round-off would only spin the solver */
 			if (before)
 				*before = r0;
@@ -528,20 +537,7 @@ fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
 #endif
 	FC_TRY(s);
 	/* the velocity alone is corrected: p keeps the iteration's value */
-	FC_TRY(fc_flow_fill_cell(f, f->pc, 1, 0.0));
-	for (int c = 0; c < 3; c++) {
-		int lo[3], hi[3];
-		fc_grid_owned(g, (fc_grid_loc)c, lo, hi);
-		const double *us = f->us[c], *D = f->D[c], *pc = f->pc;
-		double *u = f->u[c];
-		for (int k = lo[2]; k < hi[2]; k++)
-			for (int j = lo[1]; j < hi[1]; j++)
-				for (int i = lo[0]; i < hi[0]; i++) {
-					long P = (long)FC_IDX_RAW(g, i, j, k);
-					u[P] = us[P] + D[P] * (pc[P - st[c]] - pc[P]);
-				}
-		FC_TRY(fc_flow_fill_velocity(f, c, u));
-	}
+	FC_TRY(correct_velocity(f));
 	for (int c = 0; c < 3; c++)
 		memcpy(f->us[c], f->u[c], g->ntot * sizeof(double));
 	FC_TRY(fc_flow_assemble_pressure(f, &r1));
