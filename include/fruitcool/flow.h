@@ -413,8 +413,10 @@ FC_API double fc_flow_probe(fc_flow *f, int c, const double x[3]);
  * convergence. `*before`, `*after` (may be NULL): the normalised
  * continuity residual before and after. A field whose residual is
  * below 1e-8 already is left alone (a repeated call costs one
- * assembly). Where no iteration has run in this process yet (a state
- * read from file), one runs first for D. Collective.
+ * assembly). Where no iteration has run in this process since the
+ * masks were last handed out (a state read from file), the weights are
+ * one on every open face instead; the flow is never advanced.
+ * Collective.
  */
 FC_API fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
                                  double *after);

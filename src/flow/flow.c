@@ -601,6 +601,7 @@ fc_status fc_flow_solid_mask(fc_flow *f, unsigned char **mask)
 		FC_CHECK(f->solid, FC_ERR_NOMEM, "flow: out of memory");
 	}
 	*mask = f->solid;
+	f->have_D = 0; /* the caller may change it: D of the old masks */
 	return FC_OK;
 }
 
@@ -613,6 +614,7 @@ fc_status fc_flow_face_mask(fc_flow *f, int axis, unsigned char **mask)
 		FC_CHECK(f->fblock[axis], FC_ERR_NOMEM, "flow: out of memory");
 	}
 	*mask = f->fblock[axis];
+	f->have_D = 0;
 	return FC_OK;
 }
 

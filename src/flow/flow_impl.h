@@ -173,6 +173,10 @@ fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
                         double scale, const int lo[3], const int hi[3],
                         double *res);
 
+/* D = 1 on the open unknown faces, 0 elsewhere (solve.c): the weights of a
+ * projection before any iteration */
+fc_status fc_flow_uniform_D(fc_flow *f);
+
 /* ---------------------------------------------------------------- linsolve.c */
 
 /* Zebra x-line Gauss-Seidel sweeps on f's system for x over [lo, hi). */

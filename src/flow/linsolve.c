@@ -224,28 +224,32 @@ static void matvec(fc_flow *f, const double *x, double *y, const int lo[3],
 	}
 }
 
-/* sums over [lo, hi) of x.y for up to two pairs, over all ranks */
-static void dots(fc_flow *f, const double *x0, const double *y0,
-                 const double *x1, const double *y1, const int lo[3],
-                 const int hi[3], double *out)
+/* sums over [lo, hi) of x.y for up to two pairs, over all ranks; per line
+ * and then in line order, so that any thread count gives the same digits */
+static fc_status dots(fc_flow *f, const double *x0, const double *y0,
+                      const double *x1, const double *y1, const int lo[3],
+                      const int hi[3], double *out)
 {
 	const fc_grid *g = f->g;
 	const int nj = hi[1] - lo[1], nk = hi[2] - lo[2], ni = hi[0] - lo[0];
 	const long nlines = (long)nj * nk;
-	double s0 = 0, s1 = 0;
-#pragma omp parallel for schedule(static) reduction(+ : s0, s1) if (nlines * ni > f->omp_min)
+	FC_TRY(fc_flow_partial(f, (size_t)nlines, 2));
+	double *part = f->partial;
+#pragma omp parallel for schedule(static) if (nlines * ni > f->omp_min)
 	for (long L = 0; L < nlines; L++) {
 		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
 		long base = (long)FC_IDX_RAW(g, lo[0], j, k);
+		double s0 = 0, s1 = 0;
 		for (int i = 0; i < ni; i++) {
 			s0 += x0[base + i] * y0[base + i];
 			if (x1)
 				s1 += x1[base + i] * y1[base + i];
 		}
+		part[2 * L] = s0;
+		part[2 * L + 1] = s1;
 	}
-	out[0] = s0;
-	out[1] = s1;
-	fc_grid_sum(g, out, 2);
+	fc_flow_partial_sum(f, (size_t)nlines, 2, out);
+	return FC_OK;
 }
 
 /* z = M^-1 r: `sweeps` line sweeps on A z = r from z = 0 */
@@ -282,9 +286,9 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 		f->nkv = 0;
 		f->kv = fc_calloc((size_t)m + 2, sizeof *f->kv);
 		FC_CHECK(f->kv, FC_ERR_NOMEM, "flow: out of memory");
+		f->nkv = m + 2; /* freed by fc_flow_destroy, also when cut short */
 		for (int q = 0; q < m + 2; q++)
 			FC_TRY(fc_grid_alloc(g, &f->kv[q]));
-		f->nkv = m + 2;
 	}
 	double **V = f->kv, *w = f->kv[m + 1];
 	/* Hessenberg matrix (column-major, (m + 1) x m), Givens rotations,
@@ -300,7 +304,7 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 	for (size_t q = 0; q < n; q++)
 		V[0][q] = f->b[q] - V[0][q];
 	double d[2];
-	dots(f, V[0], V[0], NULL, NULL, lo, hi, d);
+	FC_TRY_GOTO(st, dots(f, V[0], V[0], NULL, NULL, lo, hi, d), done);
 	double beta = sqrt(d[0]);
 	if (!(beta > 0) || !isfinite(beta))
 		goto done;
@@ -316,12 +320,12 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 		matvec(f, w, V[k + 1], lo, hi);
 		double *vn = V[k + 1], *h = H + (size_t)k * (m + 1);
 		for (int i = 0; i <= k; i++) {
-			dots(f, vn, V[i], NULL, NULL, lo, hi, d);
+			FC_TRY_GOTO(st, dots(f, vn, V[i], NULL, NULL, lo, hi, d), done);
 			h[i] = d[0];
 			for (size_t q = 0; q < n; q++)
 				vn[q] -= h[i] * V[i][q];
 		}
-		dots(f, vn, vn, NULL, NULL, lo, hi, d);
+		FC_TRY_GOTO(st, dots(f, vn, vn, NULL, NULL, lo, hi, d), done);
 		h[k + 1] = sqrt(d[0]);
 		if (h[k + 1] > 0)
 			for (size_t q = 0; q < n; q++)

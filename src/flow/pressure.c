@@ -499,26 +499,23 @@ fc_status fc_flow_project(fc_flow *f, double rtol, double *before,
 	 * the system's right-hand side is the divergence of the corrected
 	 * field), with the momentum's D of the last iteration as weights */
 	double r0 = 0, r1 = 0;
-	for (int pass = 0; pass < 2; pass++) {
-		for (int c = 0; c < 3; c++)
-			memcpy(f->us[c], f->u[c], g->ntot * sizeof(double));
-		FC_TRY(fc_flow_assemble_pressure(f, &r0));
-		if (!(r0 > 1e-8)) {
-			/* divergence-free already (a mass error below 1e-8 of
-			 * the throughput, as a projection leaves it on a large
-			 * grid), or no flow: nothing to gain, and a relative
-			 * tolerance on round-off would only spin the solver */
-			if (before)
-				*before = r0;
-			if (after)
-				*after = r0;
-			return FC_OK;
-		}
-		if (f->have_D)
-			break;
-		/* a state read from file: one iteration gives the weights */
-		fc_flow_iter it;
-		FC_TRY(fc_flow_iterate(f, &it));
+	/* a state read from file has no D: uniform weights on the open
+	 * faces (the flow is not advanced) */
+	if (!f->have_D)
+		FC_TRY(fc_flow_uniform_D(f));
+	for (int c = 0; c < 3; c++)
+		memcpy(f->us[c], f->u[c], g->ntot * sizeof(double));
+	FC_TRY(fc_flow_assemble_pressure(f, &r0));
+	if (!(r0 > 1e-8)) {
+		/* divergence-free already (a mass error below 1e-8 of the
+		 * throughput, as a projection leaves it on a large grid), or
+		 * no flow: nothing to gain, and a relative tolerance on
+		 * round-off would only spin the solver */
+		if (before)
+			*before = r0;
+		if (after)
+			*after = r0;
+		return FC_OK;
 	}
 	double save_tol = f->o.p_rtol;
 	int save_it = f->o.p_maxit;

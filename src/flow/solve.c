@@ -38,6 +38,27 @@ static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3])
 			}
 }
 
+/* Weights of a projection where no iteration has set D (a state read from
+ * file): one on every open face that is an unknown, zero elsewhere. */
+fc_status fc_flow_uniform_D(fc_flow *f)
+{
+	const fc_grid *g = f->g;
+	for (int c = 0; c < 3; c++) {
+		int lo[3], hi[3];
+		fc_flow_unknowns(f, (fc_grid_loc)c, lo, hi);
+		fc_grid_fill(g, f->D[c], 0.0);
+		for (int k = lo[2]; k < hi[2]; k++)
+			for (int j = lo[1]; j < hi[1]; j++)
+				for (int i = lo[0]; i < hi[0]; i++)
+					f->D[c][FC_IDX_RAW(g, i, j, k)] = 1.0;
+		if (f->solid || f->fblock[c])
+			apply_mask(f, c, lo, hi);
+		if (g->nranks > 1)
+			FC_TRY(fc_grid_halo(g, (fc_grid_loc)c, f->D[c]));
+	}
+	return FC_OK;
+}
+
 static double cells_owned(const int lo[3], const int hi[3])
 {
 	return (double)(hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);

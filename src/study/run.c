@@ -521,6 +521,15 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		return FC_OK;
 	}
 	int resume = fc_study_stamp_read(inputs) == hf && fc_path_exists(state);
+	/* the metrics of an earlier solve of this flow (other heat settings):
+	 * the flow's own figures when the resumed flow has nothing left to
+	 * do; the file goes, so that no later skip can find it stale */
+	fc_study_cfd prev = *r;
+	int have_old = resume && fc_path_exists(metrics) &&
+	               fc_study_read_metrics(&prev, metrics) == FC_OK;
+	if (resume && !have_old)
+		fc_error_clear();
+	unlink(metrics);
 	if (!resume) {
 		const char *old[] = {"state.fcs", "residuals.tsv", "metrics.tsv"};
 		for (int q = 0; q < 3; q++) {
@@ -674,13 +683,19 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	r->converged = fs.converged;
 	r->res_max = fmax(fmax(fs.res[0], fs.res[1]), fmax(fs.res[2], fs.res[3]));
 	r->us_per_cell_iter = fs.us_per_cell_iter;
+	if (fs.iterations == 0 && have_old) {
+		/* nothing was iterated: the stored flow's figures stand */
+		r->converged = prev.converged;
+		r->res_max = prev.res_max;
+		r->us_per_cell_iter = prev.us_per_cell_iter;
+	}
 	r->dp_box = mon_dp_box(&c, f);
 	r->dp_fruit = mon_dp_fruit(&c, f);
 	FC_TRY_GOTO(st,
 	            fc_study_bypass(f, sc, 0.5 * (pkg->lo.x + pkg->hi.x),
 	                            p.study.bypass_distance, &r->bypass),
 	            done);
-	if (!fs.converged)
+	if (!(r->converged > 0))
 		FC_WARN("%s: the flow did not converge within flow.max_iter = %d "
 		        "(largest residual %.2g); rerun to continue",
 		        r->dir, fo.max_iter, r->res_max);
@@ -769,6 +784,8 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	FC_TRY_GOTO(st, fc_flow_write_vtk(f, r->dir, "flow"), done);
 	r->wall_s = fc_time_now() - t0;
 	r->mon_change = c.dmon;
+	if (fs.iterations == 0 && have_old)
+		r->mon_change = prev.mon_change;
 	if (g->rank == 0)
 		FC_TRY_GOTO(st, write_metrics(r, h, metrics), done);
 	r->done = 1;
