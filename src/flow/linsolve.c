@@ -224,31 +224,26 @@ static void matvec(fc_flow *f, const double *x, double *y, const int lo[3],
 	}
 }
 
-/* sums over [lo, hi) of x.y for up to two pairs, over all ranks; per line
- * and then in line order, so that any thread count gives the same digits */
-static fc_status dots(fc_flow *f, const double *x0, const double *y0,
-                      const double *x1, const double *y1, const int lo[3],
-                      const int hi[3], double *out)
+/* x.y over [lo, hi) and all ranks; per line and then in line order, so
+ * that any thread count gives the same digits */
+static fc_status dot(fc_flow *f, const double *x, const double *y,
+                     const int lo[3], const int hi[3], double *out)
 {
 	const fc_grid *g = f->g;
 	const int nj = hi[1] - lo[1], nk = hi[2] - lo[2], ni = hi[0] - lo[0];
 	const long nlines = (long)nj * nk;
-	FC_TRY(fc_flow_partial(f, (size_t)nlines, 2));
+	FC_TRY(fc_flow_partial(f, (size_t)nlines, 1));
 	double *part = f->partial;
 #pragma omp parallel for schedule(static) if (nlines * ni > f->omp_min)
 	for (long L = 0; L < nlines; L++) {
 		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
 		long base = (long)FC_IDX_RAW(g, lo[0], j, k);
-		double s0 = 0, s1 = 0;
-		for (int i = 0; i < ni; i++) {
-			s0 += x0[base + i] * y0[base + i];
-			if (x1)
-				s1 += x1[base + i] * y1[base + i];
-		}
-		part[2 * L] = s0;
-		part[2 * L + 1] = s1;
+		double sum = 0;
+		for (int i = 0; i < ni; i++)
+			sum += x[base + i] * y[base + i];
+		part[L] = sum;
 	}
-	fc_flow_partial_sum(f, (size_t)nlines, 2, out);
+	fc_flow_partial_sum(f, (size_t)nlines, 1, out);
 	return FC_OK;
 }
 
@@ -303,9 +298,9 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 	matvec(f, x, V[0], lo, hi);
 	for (size_t q = 0; q < n; q++)
 		V[0][q] = f->b[q] - V[0][q];
-	double d[2];
-	FC_TRY_GOTO(st, dots(f, V[0], V[0], NULL, NULL, lo, hi, d), done);
-	double beta = sqrt(d[0]);
+	double d;
+	FC_TRY_GOTO(st, dot(f, V[0], V[0], lo, hi, &d), done);
+	double beta = sqrt(d);
 	if (!(beta > 0) || !isfinite(beta))
 		goto done;
 	for (size_t q = 0; q < n; q++)
@@ -320,13 +315,13 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 		matvec(f, w, V[k + 1], lo, hi);
 		double *vn = V[k + 1], *h = H + (size_t)k * (m + 1);
 		for (int i = 0; i <= k; i++) {
-			FC_TRY_GOTO(st, dots(f, vn, V[i], NULL, NULL, lo, hi, d), done);
-			h[i] = d[0];
+			FC_TRY_GOTO(st, dot(f, vn, V[i], lo, hi, &d), done);
+			h[i] = d;
 			for (size_t q = 0; q < n; q++)
 				vn[q] -= h[i] * V[i][q];
 		}
-		FC_TRY_GOTO(st, dots(f, vn, vn, NULL, NULL, lo, hi, d), done);
-		h[k + 1] = sqrt(d[0]);
+		FC_TRY_GOTO(st, dot(f, vn, vn, lo, hi, &d), done);
+		h[k + 1] = sqrt(d);
 		if (h[k + 1] > 0)
 			for (size_t q = 0; q < n; q++)
 				vn[q] /= h[k + 1];
