@@ -305,9 +305,11 @@ static fc_status count_p(void *user, fc_flow *f, fc_flow_eq *eq)
 	return FC_OK;
 }
 
-static void test_solid_and_hooks(void **state)
+/* A channel 3 m long with a solid block across part of it (inlet 1 m/s,
+ * outlet), `max_iter` iterations with pressure solver `ps`. */
+static void blocked_channel(fc_flow_psolver ps, int max_iter, fc_grid **g,
+                            fc_flow **f)
 {
-	(void)state;
 	fc_grid_opts go;
 	box(&go, 24, 8, 6);
 	go.len[0] = 3;
@@ -316,18 +318,25 @@ static void test_solid_and_hooks(void **state)
 	o.bc[0][0].type = FC_BC_INLET;
 	o.bc[0][0].vel[0] = 1.0;
 	o.bc[0][1].type = FC_BC_OUTLET;
-	o.max_iter = 60;
-	fc_grid *g;
-	FC_ASSERT_OK(fc_grid_create(&go, &g));
-	fc_flow *f;
-	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	o.max_iter = max_iter;
+	o.psolver = ps;
+	FC_ASSERT_OK(fc_grid_create(&go, g));
+	FC_ASSERT_OK(fc_flow_create(*g, &o, f));
 	unsigned char *solid;
-	FC_ASSERT_OK(fc_flow_solid_mask(f, &solid));
+	FC_ASSERT_OK(fc_flow_solid_mask(*f, &solid));
 	for (int k = 0; k < 4; k++)
 		for (int j = 2; j < 6; j++)
 			for (int i = 10; i < 13; i++)
-				solid[FC_IDX(g, i, j, k)] = 1;
-	FC_ASSERT_OK(fc_flow_fields_changed(f));
+				solid[FC_IDX(*g, i, j, k)] = 1;
+	FC_ASSERT_OK(fc_flow_fields_changed(*f));
+}
+
+static void test_solid_and_hooks(void **state)
+{
+	(void)state;
+	fc_grid *g;
+	fc_flow *f;
+	blocked_channel(FC_PSOLVER_AUTO, 60, &g, &f);
 	hook_count hc = {{0, 0, 0}, 0};
 	fc_flow_hooks h = {&hc, count_mom, count_p, NULL};
 	fc_flow_set_hooks(f, &h);
@@ -378,27 +387,9 @@ static double max_cell_divergence(const fc_flow *f, const fc_grid *g,
 
 static void project_case(fc_flow_psolver ps)
 {
-	fc_grid_opts go;
-	box(&go, 24, 8, 6);
-	go.len[0] = 3;
-	fc_flow_opts o;
-	walls(&o, 0.05);
-	o.bc[0][0].type = FC_BC_INLET;
-	o.bc[0][0].vel[0] = 1.0;
-	o.bc[0][1].type = FC_BC_OUTLET;
-	o.max_iter = 6;
-	o.psolver = ps;
 	fc_grid *g;
-	FC_ASSERT_OK(fc_grid_create(&go, &g));
 	fc_flow *f;
-	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
-	unsigned char *solid;
-	FC_ASSERT_OK(fc_flow_solid_mask(f, &solid));
-	for (int k = 0; k < 4; k++)
-		for (int j = 2; j < 6; j++)
-			for (int i = 10; i < 13; i++)
-				solid[FC_IDX(g, i, j, k)] = 1;
-	FC_ASSERT_OK(fc_flow_fields_changed(f));
+	blocked_channel(ps, 6, &g, &f);
 	fc_flow_stats st;
 	FC_ASSERT_OK(fc_flow_solve(f, &st));
 	double *p0;
@@ -421,7 +412,7 @@ static void project_case(fc_flow_psolver ps)
 	/* the iteration goes on as before (its solver set up again) */
 	fc_flow_iter it;
 	FC_ASSERT_OK(fc_flow_iterate(f, &it));
-	assert_true(it.p_res <= o.p_rtol);
+	assert_true(it.p_res <= fc_flow_options(f)->p_rtol);
 	fc_grid_free(&p0);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);

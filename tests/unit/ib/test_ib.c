@@ -211,17 +211,24 @@ static void conduction_sphere(fc_grid **g, fc_flow **f, fc_ib **ib)
  * excess (superposition of two non-uniform patterns), and a warm start
  * converges to the same fluxes. Pure conduction to an inlet face (no
  * flow). */
+/* Heat options of the conduction sphere: inlet 0, fruit 1, the residual
+ * and flow tolerances given, 4000 iterations at most. */
+static void conduction_opts(fc_heat_opts *ho, double tol, double qtol)
+{
+	fc_heat_opts_default(ho);
+	ho->t_in = 0;
+	ho->t_fruit = 1;
+	ho->tol = tol;
+	ho->qtol = qtol;
+	ho->max_iter = 4000;
+}
+
 static void heat_run(fc_flow *f, const fc_ib *ib, const double *tw,
                      const double *start, fc_heat_result **hr)
 {
 	fc_heat_opts ho;
-	fc_heat_opts_default(&ho);
+	conduction_opts(&ho, 1e-12, 1e-12);
 	ho.vapour = tw ? 0 : 1;
-	ho.t_in = 0;
-	ho.t_fruit = 1;
-	ho.tol = 1e-12;
-	ho.qtol = 1e-12;
-	ho.max_iter = 4000;
 	ho.tri_t_wall = tw;
 	ho.t_start = start;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, hr));
@@ -309,14 +316,9 @@ static void test_heat_stop_estimate(void **state)
 	conduction_sphere(&g, &f, &ib);
 	/* one sweep per iteration: a slow mode (about 0.8 per 10 iterations) */
 	fc_heat_opts ho;
-	fc_heat_opts_default(&ho);
-	ho.t_in = 0;
-	ho.t_fruit = 1;
+	conduction_opts(&ho, 1, 1e-12); /* the residual never stops it here */
 	ho.sweeps = 1;
 	ho.krylov = 0; /* the plain sweeps: GMRES has no slow mode here */
-	ho.tol = 1; /* the residual never stops it here */
-	ho.qtol = 1e-12;
-	ho.max_iter = 4000;
 	ho.quiet = 1;
 	fc_heat_result *href, *h;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &href));
@@ -349,12 +351,7 @@ static void test_heat_krylov(void **state)
 	fc_ib *ib;
 	conduction_sphere(&g, &f, &ib);
 	fc_heat_opts ho;
-	fc_heat_opts_default(&ho);
-	ho.t_in = 0;
-	ho.t_fruit = 1;
-	ho.tol = 1e-12;
-	ho.qtol = 1e-9;
-	ho.max_iter = 4000;
+	conduction_opts(&ho, 1e-12, 1e-9);
 	fc_heat_result *hk, *hs;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hk));
 	ho.krylov = 0;
