@@ -431,6 +431,13 @@ typedef enum fc_scalar_bc_type {
 	FC_SBC_ZERO_GRADIENT
 } fc_scalar_bc_type;
 
+/** Preconditioners of the scalars' GMRES (fc_flow_scalar_opts.precond). */
+enum {
+	FC_SPRECOND_AUTO = 0,  /**< PFMG in builds with hypre, else lines */
+	FC_SPRECOND_LINES,     /**< `sweeps` zebra line sweeps */
+	FC_SPRECOND_PFMG       /**< one V-cycle of hypre's PFMG */
+};
+
 /** Options of one transported cell scalar. */
 typedef struct fc_flow_scalar_opts {
 	double gamma;          /**< uniform diffusivity Γ [kg m^-1 s^-1] */
@@ -457,6 +464,15 @@ typedef struct fc_flow_scalar_opts {
 	 * Krylov iterations where the preconditioner captures the rest. */
 	int krylov_maxit;
 	double krylov_rtol;
+	/** The preconditioner of the GMRES above: the line sweeps
+	 * (FC_SPRECOND_LINES) or one V-cycle of hypre's PFMG multigrid
+	 * (FC_SPRECOND_PFMG, builds with hypre only; hypre's GMRES then);
+	 * FC_SPRECOND_AUTO (default): PFMG where hypre is built in. The
+	 * sweeps carry a correction one cell across their lines per sweep,
+	 * multigrid across the whole box in each application: on a packed
+	 * box at 2.2 mm cells the heat solve settles in 30 outer iterations
+	 * with PFMG and not in hundreds with the sweeps. */
+	int precond;
 	long *krylov_its;      /**< optional: GMRES iterations added here */
 } fc_flow_scalar_opts;
 

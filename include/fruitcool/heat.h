@@ -76,6 +76,8 @@ typedef struct fc_heat_opts {
 	int krylov;        /**< GMRES iterations at most per outer
 	                        iteration, 0: the line sweeps alone */
 	double krylov_rtol; /**< GMRES's relative tolerance */
+	int precond;       /**< FC_SPRECOND_AUTO (default), _LINES or _PFMG
+	                        (fc_flow_scalar_opts.precond) */
 	int nbins;         /**< bins of the h / mean(h) histogram */
 	double hist_max;   /**< upper end of the histogram [-] (lower is 0) */
 	/** Wall law at the fruit surfaces (turbulent flow): NULL keeps the

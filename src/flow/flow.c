@@ -512,6 +512,7 @@ void fc_flow_destroy(fc_flow **fp)
 		return;
 	fc_flow *f = *fp;
 	fc_psolver_destroy(&f->ps);
+	fc_ssolver_destroy(&f->ss);
 	double **arr[] = {&f->u[0], &f->u[1], &f->u[2], &f->us[0], &f->us[1],
 	                  &f->us[2], &f->p, &f->pc, &f->mu, &f->D[0], &f->D[1],
 	                  &f->D[2], &f->ap, &f->an[0], &f->an[1], &f->an[2],

@@ -48,6 +48,8 @@ typedef struct fc_bcval {
 
 /* The pressure-correction solver (hypre or built-in). */
 typedef struct fc_psolver fc_psolver;
+/* The hypre system of the scalars (hscalar.c). */
+typedef struct fc_ssolver fc_ssolver;
 
 /* Per-phase timing and traffic. */
 typedef struct fc_flow_timers {
@@ -75,6 +77,7 @@ struct fc_flow {
 	fc_eqgeo geo[4]; /* u, v, w, cells */
 	fc_bcval bcv[3][2];
 	fc_psolver *ps;
+	fc_ssolver *ss;  /* lazily, for fc_flow_hypre_gmres */
 	fc_flow_hooks hooks[FC_FLOW_MAX_HOOKS];
 	int nhooks;
 	int nmon;
@@ -190,6 +193,16 @@ fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
 fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
                         const int lo[3], const int hi[3], int sweeps, int m,
                         double rtol, int *iters, double *rel);
+
+/* ---------------------------------------------------------------- hscalar.c */
+
+/* One cycle of hypre's GMRES(m) preconditioned by a PFMG V-cycle on f's
+ * cell system over all cells, from x; stops at m iterations or a residual
+ * below rtol times the first. *rel: the true residual after, relative to
+ * before. Needs a build with hypre. */
+fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
+                              int *iters, double *rel);
+void fc_ssolver_destroy(fc_ssolver **s);
 
 /* ---------------------------------------------------------------- pressure.c */
 

@@ -127,8 +127,16 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 	if (o->krylov_maxit > 0) {
 		int its;
 		double rel;
-		FC_TRY(fc_flow_gmres(f, FC_LOC_CELL, phi, lo, hi, o->sweeps,
-		                     o->krylov_maxit, o->krylov_rtol, &its, &rel));
+		int pc = o->precond;
+		if (pc == FC_SPRECOND_AUTO)
+			pc = fc_grid_have_mpi() ? FC_SPRECOND_PFMG : FC_SPRECOND_LINES;
+		if (pc == FC_SPRECOND_PFMG)
+			FC_TRY(fc_flow_hypre_gmres(f, phi, o->krylov_maxit,
+			                           o->krylov_rtol, &its, &rel));
+		else
+			FC_TRY(fc_flow_gmres(f, FC_LOC_CELL, phi, lo, hi, o->sweeps,
+			                     o->krylov_maxit, o->krylov_rtol, &its,
+			                     &rel));
 		if (o->krylov_its)
 			*o->krylov_its += its;
 		fc_log(FC_LOG_DEBUG, "flow: scalar: GMRES %d iterations, "

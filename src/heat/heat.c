@@ -47,6 +47,18 @@ fc_status fc_heat_opts_from_params(const fc_params *p, fc_heat_opts *o)
 	o->sweeps = (int)p->heat.sweeps;
 	o->krylov = (int)p->heat.krylov;
 	o->krylov_rtol = p->heat.krylov_rtol;
+	if (!strcmp(p->heat.precond, "auto"))
+		o->precond = FC_SPRECOND_AUTO;
+	else if (!strcmp(p->heat.precond, "lines"))
+		o->precond = FC_SPRECOND_LINES;
+	else if (!strcmp(p->heat.precond, "pfmg") && fc_grid_have_mpi())
+		o->precond = FC_SPRECOND_PFMG;
+	else if (!strcmp(p->heat.precond, "pfmg"))
+		return FC_FAIL(FC_ERR_ARG, "heat.precond = pfmg: this fruitcool "
+		               "was built without hypre; use auto or lines");
+	else
+		return FC_FAIL(FC_ERR_ARG, "heat.precond = '%s': use auto, "
+		               "pfmg or lines", p->heat.precond);
 	o->project = p->heat.project;
 	o->nbins = (int)p->heat.hist_bins;
 	o->hist_max = p->heat.hist_max;
@@ -415,7 +427,8 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	FC_CHECK(f && ib && o && out, FC_ERR_ARG, "heat: missing argument");
 	FC_CHECK(o->k > 0 && o->cp > 0 && o->prt > 0 && o->max_iter >= 1 &&
 	                 o->sweeps >= 1 && o->nbins >= 1 && o->hist_max > 0 &&
-	                 o->krylov >= 0 &&
+	                 o->krylov >= 0 && o->precond >= FC_SPRECOND_AUTO &&
+	                 o->precond <= FC_SPRECOND_PFMG &&
 	                 (o->krylov == 0 ||
 	                  (o->krylov_rtol > 0 && o->krylov_rtol < 1)),
 	         FC_ERR_ARG, "heat: properties and counts must be positive");
@@ -571,6 +584,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	st.user = &ht;
 	st.krylov_maxit = o->krylov;
 	st.krylov_rtol = o->krylov_rtol;
+	st.precond = o->precond;
 	sv = st;
 	sv.gamma_field = gv;
 	for (int a = 0; a < 3; a++)

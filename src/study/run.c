@@ -678,7 +678,17 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		       fc_flow_iterations(f));
 	}
 	fc_flow_stats fs;
-	FC_TRY_GOTO(st, fc_flow_solve(f, &fs), done);
+	memset(&fs, 0, sizeof fs);
+	if (have_old && prev.converged > 0) {
+		/* a converged flow stays as it was stored: iterating it again
+		 * would only refill the monitors' window and move its figures
+		 * within the tolerances */
+		fs.total_iter = fc_flow_iterations(f);
+		fc_log(FC_LOG_INFO, "%s: the stored flow is converged; heat and "
+		       "vapour only", r->dir);
+	} else {
+		FC_TRY_GOTO(st, fc_flow_solve(f, &fs), done);
+	}
 	r->iterations = fs.total_iter;
 	r->converged = fs.converged;
 	r->res_max = fmax(fmax(fs.res[0], fs.res[1]), fmax(fs.res[2], fs.res[3]));
@@ -820,6 +830,9 @@ void fc_study_free(fc_study **st)
 fc_status fc_study_plan(const fc_params *p, const char *out, fc_study *s)
 {
 	double rates[32];
+	/* the heat settings are read after the flow: their errors now */
+	fc_heat_opts ho;
+	FC_TRY(fc_heat_opts_from_params(p, &ho));
 	int nr = fc_study_parse_list(p->study.rates, rates, 32);
 	FC_CHECK(nr > 0, FC_ERR_ARG,
 	         "study.rates = '%s': expected airflow rates in l/(kg s)",

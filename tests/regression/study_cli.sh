@@ -54,6 +54,7 @@ grep -q "pack: current, skipped" err3.txt || { cat err3.txt; fail "packing was r
 grep -q "cfd/fruit-2: current" err3.txt && fail "CFD was not redone"
 cmp -s scene.before run/pack/scene.fcs || fail "scene changed"
 grep -q "resuming at iteration" err3.txt && fail "a changed flow input resumed the old flow"
+cut -d, -f1-4 run/results.csv > dp.before
 
 # 3b. a changed heat setting alone solves the heat again on the stored flow
 "$bin" run tiny.ini --out run --set study.plane_gap=0.025 --set heat.krylov=10 \
@@ -61,6 +62,9 @@ grep -q "resuming at iteration" err3.txt && fail "a changed flow input resumed t
 grep -q "cfd/fruit-2: current" err3b.txt && fail "the heat was not solved again"
 grep -q "cfd/fruit-2: resuming at iteration" err3b.txt || { cat err3b.txt; fail "a heat change started the flow again"; }
 [ -s run/cfd/fruit-2/metrics.tsv ] || fail "heat redo left no metrics"
+# the stored flow is not iterated again (converged or at max_iter): its
+# pressure drops stand to the last digit
+cut -d, -f1-4 run/results.csv | cmp -s - dp.before || fail "a heat change moved the flow's pressure drops"
 
 # 4. kill -9 in the middle of a CFD run, then resume
 "$bin" run tiny.ini --out kill --set flow.max_iter=400 --set flow.tol=1e-12 \
@@ -91,4 +95,7 @@ expect_fail "study.geometries: 'cubes'" "$bin" run tiny.ini --out bad --set "stu
 printf '[study]\nrate = 2\n' > unknown.ini
 expect_fail "unknown.ini:2" "$bin" run unknown.ini --out bad
 expect_fail "cannot fit" "$bin" run tiny.ini --out bad --set packing.count=500
+# a heat setting is checked before the first flow, not after it
+expect_fail "heat.precond = 'amg'" "$bin" run tiny.ini --out bad --set heat.precond=amg
+[ ! -d bad/cfd ] || fail "heat.precond = amg: a CFD run started"
 echo "study_cli: all checks passed"

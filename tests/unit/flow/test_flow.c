@@ -264,18 +264,91 @@ static void test_scalar(void **state)
 	so.krylov_rtol = 1e-10;
 	so.krylov_its = &kits;
 	so.sweeps = 1;
-	res = 1;
-	int outer = 0;
-	for (; outer < 40 && res > 1e-12; outer++)
-		FC_ASSERT_OK(fc_flow_scalar_solve(f, &so, psi, &res));
-	assert_true(res < 1e-10);
-	assert_true(outer < plain);
-	assert_true(kits > 0);
-	for (int i = 0; i < 64; i++)
-		FC_ASSERT_CLOSE(psi[FC_IDX(g, i, 0, 0)], phi[FC_IDX(g, i, 0, 0)],
-		                0, 1e-9);
+	for (int pc = FC_SPRECOND_LINES; pc <= FC_SPRECOND_PFMG; pc++) {
+		if (pc == FC_SPRECOND_PFMG && !fc_grid_have_mpi())
+			break;
+		so.precond = pc;
+		fc_grid_fill(g, psi, 0);
+		kits = 0;
+		res = 1;
+		int outer = 0;
+		for (; outer < 40 && res > 1e-12; outer++)
+			FC_ASSERT_OK(fc_flow_scalar_solve(f, &so, psi, &res));
+		assert_true(res < 1e-10);
+		assert_true(outer < plain);
+		assert_true(kits > 0);
+		for (int i = 0; i < 64; i++)
+			FC_ASSERT_CLOSE(psi[FC_IDX(g, i, 0, 0)],
+			                phi[FC_IDX(g, i, 0, 0)], 0, 1e-9);
+	}
 	fc_grid_free(&psi);
 	fc_grid_free(&phi);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
+/* Diffusion with a uniform source in a cube of fixed walls (air at rest):
+ * GMRES under hypre's PFMG reaches the discrete solution of GMRES under
+ * the line sweeps (both run to 1e-11) in no more outer iterations and
+ * with a fraction of the Krylov iterations (21 against 100 on 48^3: a
+ * cycle of 20 under the sweeps stops short of its 1e-3, one under PFMG
+ * reaches it in 4); the centre value lies within 1 % of the Poisson
+ * problem's series solution, 0.0562 for -lap u = 1 in the unit cube. */
+static void test_scalar_multigrid(void **state)
+{
+	(void)state;
+	if (!fc_grid_have_mpi())
+		skip();
+	fc_grid_opts go;
+	box(&go, 48, 48, 48);
+	fc_flow_opts o;
+	walls(&o, 1);
+	fc_grid *g;
+	FC_ASSERT_OK(fc_grid_create(&go, &g));
+	fc_flow *f;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	double *src, *phi[2];
+	FC_ASSERT_OK(fc_grid_alloc(g, &src));
+	fc_grid_fill(g, src, 1);
+	fc_flow_scalar_opts so;
+	fc_flow_scalar_opts_default(&so);
+	so.gamma = 1;
+	so.source = src;
+	for (int a = 0; a < 3; a++)
+		so.bc[a][0] = so.bc[a][1] = FC_SBC_VALUE;
+	so.krylov_maxit = 20;
+	so.krylov_rtol = 1e-3;
+	so.sweeps = 2;
+	int outer[2];
+	long kits[2] = {0, 0};
+	for (int q = 0; q < 2; q++) {
+		so.precond = q ? FC_SPRECOND_PFMG : FC_SPRECOND_LINES;
+		so.krylov_its = &kits[q];
+		FC_ASSERT_OK(fc_grid_alloc(g, &phi[q]));
+		fc_grid_fill(g, phi[q], 0);
+		double res = 1;
+		for (outer[q] = 0; outer[q] < 400 && res > 1e-11; outer[q]++)
+			FC_ASSERT_OK(fc_flow_scalar_solve(f, &so, phi[q], &res));
+		assert_true(res < 1e-11);
+	}
+	assert_true(outer[1] <= outer[0]);
+	assert_true(3 * kits[1] < kits[0]);
+	double emax = 0;
+	for (int k = 0; k < 48; k++)
+		for (int j = 0; j < 48; j++)
+			for (int i = 0; i < 48; i++)
+				emax = fmax(emax, fabs(phi[1][FC_IDX(g, i, j, k)] -
+				                       phi[0][FC_IDX(g, i, j, k)]));
+	assert_true(emax < 1e-9);
+	/* the centre: the mean of the eight cells around it */
+	double c = 0;
+	for (int q = 0; q < 8; q++)
+		c += phi[1][FC_IDX(g, 23 + (q & 1), 23 + (q >> 1 & 1),
+		                   23 + (q >> 2))] / 8;
+	FC_ASSERT_CLOSE(c, 0.0562, 0.01, 0);
+	for (int q = 0; q < 2; q++)
+		fc_grid_free(&phi[q]);
+	fc_grid_free(&src);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
 }
@@ -696,6 +769,7 @@ int main(void)
 		cmocka_unit_test(test_limiters),
 		cmocka_unit_test(test_couette),
 		cmocka_unit_test(test_scalar),
+		cmocka_unit_test(test_scalar_multigrid),
 		cmocka_unit_test(test_solid_and_hooks),
 		cmocka_unit_test(test_project),
 		cmocka_unit_test(test_face_mask),

@@ -340,8 +340,9 @@ static void test_heat_stop_estimate(void **state)
 	fc_grid_destroy(&g);
 }
 
-/* GMRES (the default) and the plain sweeps reach the same fluxes on
- * the conduction sphere, GMRES in a fraction of the outer
+/* GMRES under either preconditioner (the line sweeps; hypre's PFMG, the
+ * default where hypre is built in) and the plain sweeps reach the same
+ * fluxes on the conduction sphere, GMRES in a fraction of the outer
  * iterations. */
 static void test_heat_krylov(void **state)
 {
@@ -353,16 +354,25 @@ static void test_heat_krylov(void **state)
 	fc_heat_opts ho;
 	conduction_opts(&ho, 1e-12, 1e-9);
 	fc_heat_result *hk, *hs;
-	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hk));
 	ho.krylov = 0;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hs));
-	FC_ASSERT_CLOSE(hk->q, hs->q, 1e-7, 0);
-	FC_ASSERT_CLOSE(hk->m, hs->m, 1e-7, 0);
-	assert_true(hk->iterations * 5 < hs->iterations);
-	assert_true(fabs(hk->heat.imbalance) < 1e-7);
-	fc_heat_result_destroy(&hk);
+	ho.krylov = 20;
+	for (int pc = FC_SPRECOND_LINES; pc <= FC_SPRECOND_PFMG; pc++) {
+		if (pc == FC_SPRECOND_PFMG && !fc_grid_have_mpi())
+			break;
+		ho.precond = pc;
+		FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hk));
+		FC_ASSERT_CLOSE(hk->q, hs->q, 1e-7, 0);
+		FC_ASSERT_CLOSE(hk->m, hs->m, 1e-7, 0);
+		assert_true(hk->iterations * 5 < hs->iterations);
+		assert_true(fabs(hk->heat.imbalance) < 1e-7);
+		fc_heat_result_destroy(&hk);
+	}
 	fc_heat_result_destroy(&hs);
 	ho.krylov = -1;
+	FC_ASSERT_FAILS(fc_heat_solve(f, ib, &ho, &hk), FC_ERR_ARG, "positive");
+	ho.krylov = 20;
+	ho.precond = 7;
 	FC_ASSERT_FAILS(fc_heat_solve(f, ib, &ho, &hk), FC_ERR_ARG, "positive");
 	fc_ib_destroy(&ib);
 	fc_flow_destroy(&f);

@@ -1,0 +1,213 @@
+/* Scalar systems by hypre: GMRES on the 7-point (non-symmetric) system of
+ * a cell scalar, preconditioned by one V-cycle of PFMG, across ranks.
+ * Multigrid couples the whole box in every application, where the line
+ * sweeps reach one cell across the lines per sweep: heat carried into
+ * slow air by diffusion (behind a package's walls, between fruit) then
+ * settles in a few iterations instead of hundreds. */
+#include "flow/flow_impl.h"
+
+#include <string.h>
+
+#ifdef FC_HAVE_MPI
+#include "grid/grid_impl.h"
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstrict-prototypes"
+#include <HYPRE_struct_ls.h>
+#pragma GCC diagnostic pop
+
+struct fc_ssolver {
+	HYPRE_StructGrid grid;
+	HYPRE_StructStencil stencil;
+	HYPRE_StructMatrix A;
+	HYPRE_StructVector bv, xv;
+	HYPRE_Int ilo[3], ihi[3], vlo[3], vhi[3];
+};
+
+static fc_status ssolver_create(fc_flow *f, fc_ssolver **out)
+{
+	const fc_grid *g = f->g;
+	fc_ssolver *s;
+	FC_CALLOC(s, 1);
+	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
+	for (int a = 0; a < 3; a++) {
+		s->ilo[a] = g->off[a];
+		s->ihi[a] = g->off[a] + g->n[a] - 1;
+		s->vlo[a] = g->off[a] - FC_NG;
+		s->vhi[a] = g->off[a] - FC_NG +
+		            (a == 0 ? g->sx : a == 1 ? g->sy : g->sz) - 1;
+	}
+	HYPRE_StructGridCreate(comm, 3, &s->grid);
+	HYPRE_StructGridSetExtents(s->grid, s->ilo, s->ihi);
+	HYPRE_StructGridAssemble(s->grid);
+	/* the centre, then the order of f->an: -x, +x, -y, +y, -z, +z */
+	HYPRE_Int offs[7][3] = {{0, 0, 0},  {-1, 0, 0}, {1, 0, 0}, {0, -1, 0},
+	                        {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
+	HYPRE_StructStencilCreate(3, 7, &s->stencil);
+	for (int e = 0; e < 7; e++)
+		HYPRE_StructStencilSetElement(s->stencil, e, offs[e]);
+	HYPRE_StructMatrixCreate(comm, s->grid, s->stencil, &s->A);
+	HYPRE_StructMatrixInitialize(s->A);
+	HYPRE_StructVectorCreate(comm, s->grid, &s->bv);
+	HYPRE_StructVectorCreate(comm, s->grid, &s->xv);
+	HYPRE_StructVectorInitialize(s->bv);
+	HYPRE_StructVectorInitialize(s->xv);
+	*out = s;
+	return FC_OK;
+}
+
+void fc_ssolver_destroy(fc_ssolver **sp)
+{
+	if (!sp || !*sp)
+		return;
+	fc_ssolver *s = *sp;
+	HYPRE_StructVectorDestroy(s->bv);
+	HYPRE_StructVectorDestroy(s->xv);
+	HYPRE_StructMatrixDestroy(s->A);
+	HYPRE_StructStencilDestroy(s->stencil);
+	HYPRE_StructGridDestroy(s->grid);
+	fc_free(s);
+	*sp = NULL;
+}
+
+/* r = b - A x (r may be NULL) and |r| over the cells and all ranks
+ * (x's halo current) */
+static fc_status residual(fc_flow *f, const double *x, double *r,
+                          double *out)
+{
+	const fc_grid *g = f->g;
+	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
+	const int ni = g->n[0], nj = g->n[1], nk = g->n[2];
+	const long nlines = (long)nj * nk;
+	FC_TRY(fc_flow_partial(f, (size_t)nlines, 1));
+	double *part = f->partial;
+	const double *ap = f->ap, *b = f->b, *const *an = (const double *const *)f->an;
+#pragma omp parallel for schedule(static) if (nlines * ni > f->omp_min)
+	for (long L = 0; L < nlines; L++) {
+		int j = (int)(L % nj), k = (int)(L / nj);
+		long base = (long)FC_IDX_RAW(g, 0, j, k);
+		double sum = 0;
+		for (int i = 0; i < ni; i++) {
+			long P = base + i;
+			double rp = b[P] - ap[P] * x[P] +
+			            (an[0][P] * x[P - 1] + an[1][P] * x[P + 1] +
+			             an[2][P] * x[P - s1] + an[3][P] * x[P + s1] +
+			             an[4][P] * x[P - s2] + an[5][P] * x[P + s2]);
+			if (r)
+				r[P] = rp;
+			sum += rp * rp;
+		}
+		part[L] = sum;
+	}
+	double s;
+	fc_flow_partial_sum(f, (size_t)nlines, 1, &s);
+	*out = sqrt(s);
+	return FC_OK;
+}
+
+fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
+                              int *iters, double *rel)
+{
+	const fc_grid *g = f->g;
+	*iters = 0;
+	*rel = 0;
+	FC_CHECK(m >= 1, FC_ERR_ARG, "flow: GMRES needs at least one iteration");
+	if (!f->ss)
+		FC_TRY(ssolver_create(f, &f->ss));
+	fc_ssolver *s = f->ss;
+	FC_TRY(fc_grid_halo(g, FC_LOC_CELL, x));
+	const long n = (long)g->ntot;
+	double *buf = fc_calloc((size_t)n, sizeof *buf);
+	FC_CHECK(buf, FC_ERR_NOMEM, "flow: out of memory");
+	double r0;
+	fc_status st = residual(f, x, buf, &r0);
+	if (st != FC_OK || !(r0 > 0) || !isfinite(r0)) {
+		fc_free(buf);
+		return st;
+	}
+	/* the correction: (A + shift) dx = b - A x, so that the shift below
+	 * slows the outer iterations by 1e-10 at most and moves nothing
+	 * they converge to */
+	HYPRE_StructVectorSetBoxValues2(s->bv, s->ilo, s->ihi, s->vlo, s->vhi,
+	                                buf);
+	HYPRE_StructVectorAssemble(s->bv);
+	HYPRE_StructVectorSetConstantValues(s->xv, 0.0);
+	HYPRE_StructVectorAssemble(s->xv);
+	/* hypre wants matrix entries: the neighbours' coefficients negated
+	 * (in a scratch array, the system stays as it is); the diagonal
+	 * raised by 1e-10 of itself, as for the pressure (PFMG's weights
+	 * are 0/0 on exactly dominant rows without couplings along an
+	 * axis) */
+	for (HYPRE_Int e = 0; e < 7; e++) {
+		const double *src = e == 0 ? f->ap : f->an[e - 1];
+		double sg = e == 0 ? 1 + 1e-10 : -1;
+#pragma omp parallel for schedule(static) if (n > f->omp_min)
+		for (long q = 0; q < n; q++)
+			buf[q] = sg * src[q];
+		HYPRE_StructMatrixSetBoxValues2(s->A, s->ilo, s->ihi, 1, &e,
+		                                s->vlo, s->vhi, buf);
+	}
+	HYPRE_StructMatrixAssemble(s->A);
+	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
+	HYPRE_StructSolver solver, precond;
+	HYPRE_StructGMRESCreate(comm, &solver);
+	HYPRE_StructGMRESSetKDim(solver, m);
+	HYPRE_StructGMRESSetMaxIter(solver, m);
+	/* relative to the first residual, as the line-sweep GMRES: hypre's
+	 * relative test is against |b| */
+	HYPRE_StructGMRESSetTol(solver, 0.0);
+	HYPRE_StructGMRESSetAbsoluteTol(solver, rtol * r0);
+	HYPRE_StructPFMGCreate(comm, &precond);
+	HYPRE_StructPFMGSetMaxIter(precond, 1);
+	HYPRE_StructPFMGSetTol(precond, 0.0);
+	HYPRE_StructPFMGSetZeroGuess(precond);
+	HYPRE_StructPFMGSetRelaxType(precond, 2); /* red-black Gauss-Seidel */
+	HYPRE_StructPFMGSetRAPType(precond, 0);   /* Galerkin */
+	HYPRE_StructPFMGSetNumPreRelax(precond, 1);
+	HYPRE_StructPFMGSetNumPostRelax(precond, 1);
+	HYPRE_StructPFMGSetSkipRelax(precond, 1);
+	HYPRE_StructGMRESSetPrecond(solver, HYPRE_StructPFMGSolve,
+	                            HYPRE_StructPFMGSetup, precond);
+	HYPRE_ClearAllErrors();
+	HYPRE_StructGMRESSetup(solver, s->A, s->bv, s->xv);
+	HYPRE_StructGMRESSolve(solver, s->A, s->bv, s->xv);
+	HYPRE_Int it = 0;
+	HYPRE_StructGMRESGetNumIterations(solver, &it);
+	HYPRE_ClearAllErrors(); /* "not converged" is the caller's to judge */
+	HYPRE_StructGMRESDestroy(solver);
+	HYPRE_StructPFMGDestroy(precond);
+	memset(buf, 0, (size_t)n * sizeof *buf);
+	HYPRE_StructVectorGetBoxValues2(s->xv, s->ilo, s->ihi, s->vlo, s->vhi,
+	                                buf);
+#pragma omp parallel for schedule(static) if (n > f->omp_min)
+	for (long q = 0; q < n; q++)
+		x[q] += buf[q];
+	fc_free(buf);
+	FC_TRY(fc_grid_halo(g, FC_LOC_CELL, x));
+	double r1;
+	FC_TRY(residual(f, x, NULL, &r1));
+	*iters = (int)it;
+	*rel = r1 / r0;
+	return FC_OK;
+}
+
+#else
+
+void fc_ssolver_destroy(fc_ssolver **sp)
+{
+	(void)sp;
+}
+
+fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
+                              int *iters, double *rel)
+{
+	(void)f;
+	(void)x;
+	(void)m;
+	(void)rtol;
+	*iters = 0;
+	*rel = 0;
+	return FC_FAIL(FC_ERR_ARG, "this fruitcool was built without hypre "
+	                           "(FC_WITH_MPI=OFF): use heat.precond = lines");
+}
+
+#endif
