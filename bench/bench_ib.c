@@ -117,6 +117,18 @@ int main(int argc, char **argv)
 			       ti / niter / (fc_grid_cells(g) * 1e-6));
 			fc_heat_result_destroy(&hr);
 		}
+		/* an outer iteration of the default solver where hypre is
+		 * built in: GMRES under PFMG (to its 1e-3, at most 20) */
+		ho.krylov = 20;
+		ho.precond = FC_SPRECOND_PFMG;
+		t0 = fc_time_now();
+		if (fc_grid_have_mpi() && fc_heat_solve(f, ib, &ho, &hr) == FC_OK) {
+			ti = fc_time_now() - t0;
+			printf("energy_iteration_pfmg_per_Mcell\t%zu\t%d\t1\t%.4f\n",
+			       fc_grid_cells(g), sc->n,
+			       ti / niter / (fc_grid_cells(g) * 1e-6));
+			fc_heat_result_destroy(&hr);
+		}
 		fc_flow_destroy(&f);
 	}
 	fc_ib_destroy(&ib);

@@ -78,6 +78,7 @@ struct fc_flow {
 	fc_bcval bcv[3][2];
 	fc_psolver *ps;
 	fc_ssolver *ss;  /* lazily, for fc_flow_hypre_gmres */
+	int ss_failed;   /* PFMG gave a non-finite correction (warned once) */
 	fc_flow_hooks hooks[FC_FLOW_MAX_HOOKS];
 	int nhooks;
 	int nmon;
@@ -194,12 +195,21 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
                         const int lo[3], const int hi[3], int sweeps, int m,
                         double rtol, int *iters, double *rel);
 
+/* y = A x over [lo, hi) (a_P x_P - sum a_nb x_nb; x's halo current) */
+void fc_flow_matvec(fc_flow *f, const double *x, double *y, const int lo[3],
+                    const int hi[3]);
+/* x.y over [lo, hi) and all ranks, in a fixed order (any thread count
+ * gives the same digits) */
+fc_status fc_flow_dot(fc_flow *f, const double *x, const double *y,
+                      const int lo[3], const int hi[3], double *out);
+
 /* ---------------------------------------------------------------- hscalar.c */
 
 /* One cycle of hypre's GMRES(m) preconditioned by a PFMG V-cycle on f's
  * cell system over all cells, from x; stops at m iterations or a residual
  * below rtol times the first. *rel: the true residual after, relative to
- * before. Needs a build with hypre. */
+ * before; *iters = -1: the correction was not finite and x is as it was.
+ * Needs a build with hypre. */
 fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
                               int *iters, double *rel);
 void fc_ssolver_destroy(fc_ssolver **s);

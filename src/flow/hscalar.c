@@ -69,38 +69,20 @@ void fc_ssolver_destroy(fc_ssolver **sp)
 	*sp = NULL;
 }
 
-/* r = b - A x (r may be NULL) and |r| over the cells and all ranks
- * (x's halo current) */
+/* r = b - A x over the cells and |r| over all ranks (x's halo current) */
 static fc_status residual(fc_flow *f, const double *x, double *r,
                           double *out)
 {
 	const fc_grid *g = f->g;
-	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
-	const int ni = g->n[0], nj = g->n[1], nk = g->n[2];
-	const long nlines = (long)nj * nk;
-	FC_TRY(fc_flow_partial(f, (size_t)nlines, 1));
-	double *part = f->partial;
-	const double *ap = f->ap, *b = f->b, *const *an = (const double *const *)f->an;
-#pragma omp parallel for schedule(static) if (nlines * ni > f->omp_min)
-	for (long L = 0; L < nlines; L++) {
-		int j = (int)(L % nj), k = (int)(L / nj);
-		long base = (long)FC_IDX_RAW(g, 0, j, k);
-		double sum = 0;
-		for (int i = 0; i < ni; i++) {
-			long P = base + i;
-			double rp = b[P] - ap[P] * x[P] +
-			            (an[0][P] * x[P - 1] + an[1][P] * x[P + 1] +
-			             an[2][P] * x[P - s1] + an[3][P] * x[P + s1] +
-			             an[4][P] * x[P - s2] + an[5][P] * x[P + s2]);
-			if (r)
-				r[P] = rp;
-			sum += rp * rp;
-		}
-		part[L] = sum;
-	}
-	double s;
-	fc_flow_partial_sum(f, (size_t)nlines, 1, &s);
-	*out = sqrt(s);
+	const int lo[3] = {0, 0, 0}, hi[3] = {g->n[0], g->n[1], g->n[2]};
+	fc_flow_matvec(f, x, r, lo, hi);
+	const long n = (long)g->ntot;
+#pragma omp parallel for schedule(static) if (n > f->omp_min)
+	for (long q = 0; q < n; q++)
+		r[q] = f->b[q] - r[q];
+	double d;
+	FC_TRY(fc_flow_dot(f, r, r, lo, hi, &d));
+	*out = sqrt(d);
 	return FC_OK;
 }
 
@@ -178,13 +160,25 @@ fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
 	memset(buf, 0, (size_t)n * sizeof *buf);
 	HYPRE_StructVectorGetBoxValues2(s->xv, s->ilo, s->ihi, s->vlo, s->vhi,
 	                                buf);
+	/* a correction that is not finite on some rank (a breakdown of
+	 * PFMG) is not applied: *iters = -1 tells the caller */
+	const int lo[3] = {0, 0, 0}, hi[3] = {g->n[0], g->n[1], g->n[2]};
+	double d2;
+	st = fc_flow_dot(f, buf, buf, lo, hi, &d2);
+	if (st != FC_OK || !isfinite(d2)) {
+		fc_free(buf);
+		*iters = -1;
+		return st;
+	}
 #pragma omp parallel for schedule(static) if (n > f->omp_min)
 	for (long q = 0; q < n; q++)
 		x[q] += buf[q];
+	double r1 = 0;
+	st = fc_grid_halo(g, FC_LOC_CELL, x);
+	if (st == FC_OK)
+		st = residual(f, x, buf, &r1);
 	fc_free(buf);
-	FC_TRY(fc_grid_halo(g, FC_LOC_CELL, x));
-	double r1;
-	FC_TRY(residual(f, x, NULL, &r1));
+	FC_TRY(st);
 	*iters = (int)it;
 	*rel = r1 / r0;
 	return FC_OK;

@@ -200,8 +200,8 @@ fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
 
 /* y = A x over [lo, hi) (a_P x_P - sum a_nb x_nb); x's halo must be
  * current. */
-static void matvec(fc_flow *f, const double *x, double *y, const int lo[3],
-                   const int hi[3])
+void fc_flow_matvec(fc_flow *f, const double *x, double *y, const int lo[3],
+                    const int hi[3])
 {
 	const fc_grid *g = f->g;
 	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
@@ -226,8 +226,8 @@ static void matvec(fc_flow *f, const double *x, double *y, const int lo[3],
 
 /* x.y over [lo, hi) and all ranks; per line and then in line order, so
  * that any thread count gives the same digits */
-static fc_status dot(fc_flow *f, const double *x, const double *y,
-                     const int lo[3], const int hi[3], double *out)
+fc_status fc_flow_dot(fc_flow *f, const double *x, const double *y,
+                      const int lo[3], const int hi[3], double *out)
 {
 	const fc_grid *g = f->g;
 	const int nj = hi[1] - lo[1], nk = hi[2] - lo[2], ni = hi[0] - lo[0];
@@ -295,11 +295,11 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 	const size_t n = g->ntot;
 	fc_status st = FC_OK;
 	FC_TRY_GOTO(st, exchange(f, loc, x), done);
-	matvec(f, x, V[0], lo, hi);
+	fc_flow_matvec(f, x, V[0], lo, hi);
 	for (size_t q = 0; q < n; q++)
 		V[0][q] = f->b[q] - V[0][q];
 	double d;
-	FC_TRY_GOTO(st, dot(f, V[0], V[0], lo, hi, &d), done);
+	FC_TRY_GOTO(st, fc_flow_dot(f, V[0], V[0], lo, hi, &d), done);
 	double beta = sqrt(d);
 	if (!(beta > 0) || !isfinite(beta))
 		goto done;
@@ -312,15 +312,15 @@ fc_status fc_flow_gmres(fc_flow *f, fc_grid_loc loc, double *x,
 		/* w = A M^-1 v_k, orthogonalised against the basis (modified
 		 * Gram-Schmidt) */
 		FC_TRY_GOTO(st, precond(f, loc, V[k], w, lo, hi, sweeps), done);
-		matvec(f, w, V[k + 1], lo, hi);
+		fc_flow_matvec(f, w, V[k + 1], lo, hi);
 		double *vn = V[k + 1], *h = H + (size_t)k * (m + 1);
 		for (int i = 0; i <= k; i++) {
-			FC_TRY_GOTO(st, dot(f, vn, V[i], lo, hi, &d), done);
+			FC_TRY_GOTO(st, fc_flow_dot(f, vn, V[i], lo, hi, &d), done);
 			h[i] = d;
 			for (size_t q = 0; q < n; q++)
 				vn[q] -= h[i] * V[i][q];
 		}
-		FC_TRY_GOTO(st, dot(f, vn, vn, lo, hi, &d), done);
+		FC_TRY_GOTO(st, fc_flow_dot(f, vn, vn, lo, hi, &d), done);
 		h[k + 1] = sqrt(d);
 		if (h[k + 1] > 0)
 			for (size_t q = 0; q < n; q++)

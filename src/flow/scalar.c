@@ -130,10 +130,19 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 		int pc = o->precond;
 		if (pc == FC_SPRECOND_AUTO)
 			pc = fc_grid_have_mpi() ? FC_SPRECOND_PFMG : FC_SPRECOND_LINES;
+		its = -1;
 		if (pc == FC_SPRECOND_PFMG)
 			FC_TRY(fc_flow_hypre_gmres(f, phi, o->krylov_maxit,
 			                           o->krylov_rtol, &its, &rel));
-		else
+		if (pc == FC_SPRECOND_PFMG && its < 0) {
+			/* this outer iteration under the line sweeps instead */
+			if (!f->ss_failed && g->rank == 0)
+				fc_log(FC_LOG_WARN, "flow: scalar: hypre's PFMG gave "
+				       "a correction that is not finite; such outer "
+				       "iterations fall back to the line sweeps");
+			f->ss_failed = 1;
+		}
+		if (its < 0)
 			FC_TRY(fc_flow_gmres(f, FC_LOC_CELL, phi, lo, hi, o->sweeps,
 			                     o->krylov_maxit, o->krylov_rtol, &its,
 			                     &rel));

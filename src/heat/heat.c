@@ -229,10 +229,11 @@ static double side_outflow(fc_flow *f, const fc_flow_scalar_opts *so,
 				}
 		}
 	}
-	fc_grid_sum(g, &tot, 1);
+	double sums[3] = {tot, mnet, mabs};
+	fc_grid_sum(g, sums, 3);
 	fc_log(FC_LOG_DEBUG, "heat: net mass flux out of the box %.3e of %.3e kg/s",
-	       mnet, 0.5 * mabs);
-	return tot;
+	       sums[1], 0.5 * sums[2]);
+	return sums[0];
 }
 
 /* Triangle centroids binned on a uniform grid over a body. */
