@@ -705,10 +705,14 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	            fc_study_bypass(f, sc, 0.5 * (pkg->lo.x + pkg->hi.x),
 	                            p.study.bypass_distance, &r->bypass),
 	            done);
-	if (!(r->converged > 0))
+	if (!(r->converged > 0) && r->res_max > 0)
 		FC_WARN("%s: the flow did not converge within flow.max_iter = %d "
 		        "(largest residual %.2g); rerun to continue",
 		        r->dir, fo.max_iter, r->res_max);
+	else if (!(r->converged > 0)) /* a stored state without its record */
+		FC_WARN("%s: the stored flow stopped at flow.max_iter = %d; "
+		        "rerun with a larger one to continue", r->dir,
+		        fo.max_iter);
 
 	/* heat and vapour on the converged flow */
 	fc_heat_opts ho;
