@@ -147,6 +147,10 @@ typedef struct fc_flow_opts {
 	int p_maxit;             /**< iterations of a p' solve */
 	int p_setup_every;       /**< rebuild the multigrid hierarchy every N */
 	double memory_limit;     /**< bytes a rank may use (0: available RAM) */
+	/** bytes per cell that the caller's later solves on this flow will
+	 * need (the heat solve: fc_heat_bytes_per_cell), counted in the
+	 * memory check of fc_flow_create and in fc_flow_memory_estimate */
+	double extra_bytes_per_cell;
 	long omp_min_work;       /**< loops shorter than this run on one
 	                              thread (0: 131072, FC_OMP_MIN) */
 	/* run-time output of fc_flow_solve() (all optional) */

@@ -116,6 +116,12 @@ typedef struct fc_heat_opts {
 FC_API void fc_heat_opts_default(fc_heat_opts *o);
 FC_API fc_status fc_heat_opts_from_params(const fc_params *p, fc_heat_opts *o);
 
+/** Bytes per cell that fc_heat_solve() allocates beyond the flow's own
+ * arrays (its fields and its linear solver: the GMRES basis under the
+ * sweeps, or hypre's matrix, PFMG hierarchy and basis), an estimate for
+ * fc_flow_opts.extra_bytes_per_cell. */
+FC_API double fc_heat_bytes_per_cell(const fc_heat_opts *o);
+
 /** Saturation vapour pressure over water (Magnus, Alduchov & Eskridge
  * 1996) [Pa] at `t` [°C]. */
 FC_API double fc_heat_psat(double t);

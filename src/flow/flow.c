@@ -144,7 +144,7 @@ double fc_flow_memory_estimate(const fc_grid_opts *go, const fc_flow_opts *o,
 		padded = per * 2.5 + 1e4;
 	}
 	double narrays = 20; /* u, u*, D (3 each), p, p', mu, 8 coefficients */
-	return padded * 8 * narrays +
+	return padded * (8 * narrays + fmax(o->extra_bytes_per_cell, 0)) +
 	       per * fc_psolver_bytes_per_cell(o->psolver);
 }
 
@@ -431,7 +431,8 @@ fc_status fc_flow_create(const fc_grid *g, const fc_flow_opts *o,
 	}
 	FC_TRY(fc_flow_check(&go, o));
 	/* memory: decide before the big allocations */
-	double arrays = 20.0 * (double)g->ntot * 8;
+	double arrays = (20.0 * 8 + fmax(o->extra_bytes_per_cell, 0)) *
+	                (double)g->ntot;
 	double need = arrays + (double)fc_grid_cells(g) *
 	                               fc_psolver_bytes_per_cell(o->psolver);
 	double limit = o->memory_limit;

@@ -33,6 +33,24 @@ void fc_heat_opts_default(fc_heat_opts *o)
 	o->project = 1;
 }
 
+double fc_heat_bytes_per_cell(const fc_heat_opts *o)
+{
+	/* T and its diffusivity, the same for vapour */
+	double fields = o->vapour ? 4 : 2;
+	int pc = o->precond;
+	if (pc == FC_SPRECOND_AUTO)
+		pc = fc_grid_have_mpi() ? FC_SPRECOND_PFMG : FC_SPRECOND_LINES;
+	if (o->krylov > 0 && pc == FC_SPRECOND_PFMG)
+		/* a scratch field, the matrix (7 entries) and two vectors,
+		 * PFMG's levels (operator, interpolation, restriction and
+		 * vectors, about 14 fields summed over the coarse levels and
+		 * 3 on the finest) and GMRES's krylov + 3 vectors */
+		fields += 1 + 9 + 17 + o->krylov + 3;
+	else if (o->krylov > 0)
+		fields += o->krylov + 2; /* the basis and a work vector */
+	return 8 * fields;
+}
+
 fc_status fc_heat_opts_from_params(const fc_params *p, fc_heat_opts *o)
 {
 	fc_heat_opts_default(o);

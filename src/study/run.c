@@ -589,6 +589,12 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	fo.monitor_user_only = 1;
 	fo.out_dir = r->dir;
 	fo.progress = 0;
+	{
+		/* the heat solve's memory counts in the check before the flow */
+		fc_heat_opts hm;
+		FC_TRY_GOTO(st, fc_heat_opts_from_params(&p, &hm), done);
+		fo.extra_bytes_per_cell = fc_heat_bytes_per_cell(&hm);
+	}
 	FC_TRY_GOTO(st, fc_grid_create(&go, &g), done);
 	r->cells = fc_grid_global_cells(g);
 	FC_TRY_GOTO(st, fc_flow_create(g, &fo, &f), done);

@@ -99,6 +99,18 @@ static void test_memory(void **state)
 	o.memory_limit = 1e5;
 	FC_ASSERT_FAILS(fc_flow_create(g, &o, &f), FC_ERR_ARG, "flow.memory_limit");
 	assert_true(fc_flow_memory_estimate(&go, &o, 1) > 16 * 16 * 16 * 100.0);
+	/* the caller's later solves count: a limit that the flow alone
+	 * fits is too small with them */
+	o.memory_limit = 0;
+	double base = fc_flow_memory_estimate(&go, &o, 1);
+	o.extra_bytes_per_cell = 400;
+	double more = fc_flow_memory_estimate(&go, &o, 1);
+	assert_true(more > base + 16 * 16 * 16 * 400.0);
+	o.memory_limit = 0.5 * (base + more);
+	FC_ASSERT_FAILS(fc_flow_create(g, &o, &f), FC_ERR_ARG, "flow.memory_limit");
+	o.extra_bytes_per_cell = 0;
+	FC_ASSERT_OK(fc_flow_create(g, &o, &f));
+	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
 }
 

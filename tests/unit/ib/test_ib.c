@@ -374,6 +374,17 @@ static void test_heat_krylov(void **state)
 	ho.krylov = 20;
 	ho.precond = 7;
 	FC_ASSERT_FAILS(fc_heat_solve(f, ib, &ho, &hk), FC_ERR_ARG, "positive");
+	/* the memory each solver adds: the basis under the sweeps (22
+	 * fields), hypre's arrays more */
+	ho.vapour = 1;
+	ho.krylov = 0;
+	double b0 = fc_heat_bytes_per_cell(&ho);
+	ho.krylov = 20;
+	ho.precond = FC_SPRECOND_LINES;
+	double bl = fc_heat_bytes_per_cell(&ho);
+	FC_ASSERT_CLOSE(bl - b0, 8 * 22.0, 1e-12, 0);
+	ho.precond = FC_SPRECOND_PFMG;
+	assert_true(fc_heat_bytes_per_cell(&ho) > bl);
 	fc_ib_destroy(&ib);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
