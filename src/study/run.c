@@ -503,11 +503,19 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	/* the flow's inputs, and all of the run's: a change of the heat,
 	 * vapour or cooling settings alone resumes the flow from its state
 	 * and solves those again */
-	uint64_t hf = fc_params_hash(&p, "study,grid,flow,turb,ib");
+	/* The study's lists of runs (rates, geometries, the grid study's
+	 * settings) and the report's table are not a run's inputs: a rate
+	 * added to the list keeps the runs already done (the run's own rate,
+	 * geometry and cell size are hashed) */
+	fc_params ph = p;
+	ph.study.rates[0] = ph.study.geometries[0] = ph.study.reference[0] = 0;
+	ph.study.grid_levels = 0;
+	ph.study.grid_ratio = ph.study.grid_rate = 0;
+	uint64_t hf = fc_params_hash(&ph, "study,grid,flow,turb,ib");
 	hf = fc_hash_bytes(hf, &h_in, sizeof h_in);
 	hf = fc_hash_bytes(hf, &r->rate, sizeof r->rate);
 	hf = fc_hash_str(hf, r->geometry);
-	uint64_t hh = fc_params_hash(&p, "heat,vapour,cooling");
+	uint64_t hh = fc_params_hash(&ph, "heat,vapour,cooling");
 	uint64_t h = fc_hash_bytes(hf, &hh, sizeof hh);
 	char metrics[4200], inputs[4200], state[4200], path[4200];
 	FC_TRY(fc_mkdir_p(r->dir));

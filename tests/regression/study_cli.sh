@@ -46,6 +46,10 @@ grep -q "data:image/png;base64" run/report.html || fail "report.html: figures no
 "$bin" run tiny.ini --out run > run2.txt 2> err2.txt || { cat err2.txt; fail "rerun"; }
 [ "$(grep -c 'current, skipped' err2.txt)" -ge 3 ] || { cat err2.txt; fail "rerun did not skip"; }
 grep -q "current" run2.txt || fail "summary does not say current"
+# 2b. another list of runs keeps the runs done: fruit alone is current
+"$bin" run tiny.ini --out run --set study.geometries=fruit > run2b.txt 2> err2b.txt || { cat err2b.txt; fail "rerun with fruit alone"; }
+grep -q "cfd/fruit-2: current, skipped" err2b.txt || { cat err2b.txt; fail "a shorter list of geometries redid the fruit run"; }
+[ "$(grep -c '^2,' run/results.csv)" -eq 1 ] || fail "results.csv: one row expected for fruit alone"
 
 # 3. a changed CFD input redoes the CFD, not the packing
 cp run/pack/scene.fcs scene.before
