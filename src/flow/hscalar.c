@@ -9,48 +9,20 @@
 #include <string.h>
 
 #ifdef FC_HAVE_MPI
-#include "grid/grid_impl.h"
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wstrict-prototypes"
-#include <HYPRE_struct_ls.h>
-#pragma GCC diagnostic pop
+#include "flow/hstruct.h"
 
 struct fc_ssolver {
-	HYPRE_StructGrid grid;
-	HYPRE_StructStencil stencil;
-	HYPRE_StructMatrix A;
-	HYPRE_StructVector bv, xv;
-	HYPRE_Int ilo[3], ihi[3], vlo[3], vhi[3];
+	fc_hstruct h;
 };
 
 static fc_status ssolver_create(fc_flow *f, fc_ssolver **out)
 {
-	const fc_grid *g = f->g;
 	fc_ssolver *s;
 	FC_CALLOC(s, 1);
-	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
-	for (int a = 0; a < 3; a++) {
-		s->ilo[a] = g->off[a];
-		s->ihi[a] = g->off[a] + g->n[a] - 1;
-		s->vlo[a] = g->off[a] - FC_NG;
-		s->vhi[a] = g->off[a] - FC_NG +
-		            (a == 0 ? g->sx : a == 1 ? g->sy : g->sz) - 1;
-	}
-	HYPRE_StructGridCreate(comm, 3, &s->grid);
-	HYPRE_StructGridSetExtents(s->grid, s->ilo, s->ihi);
-	HYPRE_StructGridAssemble(s->grid);
 	/* the centre, then the order of f->an: -x, +x, -y, +y, -z, +z */
 	HYPRE_Int offs[7][3] = {{0, 0, 0},  {-1, 0, 0}, {1, 0, 0}, {0, -1, 0},
 	                        {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
-	HYPRE_StructStencilCreate(3, 7, &s->stencil);
-	for (int e = 0; e < 7; e++)
-		HYPRE_StructStencilSetElement(s->stencil, e, offs[e]);
-	HYPRE_StructMatrixCreate(comm, s->grid, s->stencil, &s->A);
-	HYPRE_StructMatrixInitialize(s->A);
-	HYPRE_StructVectorCreate(comm, s->grid, &s->bv);
-	HYPRE_StructVectorCreate(comm, s->grid, &s->xv);
-	HYPRE_StructVectorInitialize(s->bv);
-	HYPRE_StructVectorInitialize(s->xv);
+	fc_hstruct_create(f->g, 7, offs, 0, &s->h);
 	*out = s;
 	return FC_OK;
 }
@@ -59,13 +31,8 @@ void fc_ssolver_destroy(fc_ssolver **sp)
 {
 	if (!sp || !*sp)
 		return;
-	fc_ssolver *s = *sp;
-	HYPRE_StructVectorDestroy(s->bv);
-	HYPRE_StructVectorDestroy(s->xv);
-	HYPRE_StructMatrixDestroy(s->A);
-	HYPRE_StructStencilDestroy(s->stencil);
-	HYPRE_StructGridDestroy(s->grid);
-	fc_free(s);
+	fc_hstruct_destroy(&(*sp)->h);
+	fc_free(*sp);
 	*sp = NULL;
 }
 
@@ -95,7 +62,6 @@ fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
 	FC_CHECK(m >= 1, FC_ERR_ARG, "flow: GMRES needs at least one iteration");
 	if (!f->ss)
 		FC_TRY(ssolver_create(f, &f->ss));
-	fc_ssolver *s = f->ss;
 	FC_TRY(fc_grid_halo(g, FC_LOC_CELL, x));
 	const long n = (long)g->ntot;
 	double *buf = fc_calloc((size_t)n, sizeof *buf);
@@ -109,11 +75,10 @@ fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
 	/* the correction: (A + shift) dx = b - A x, so that the shift below
 	 * slows the outer iterations by 1e-10 at most and moves nothing
 	 * they converge to */
-	HYPRE_StructVectorSetBoxValues2(s->bv, s->ilo, s->ihi, s->vlo, s->vhi,
-	                                buf);
-	HYPRE_StructVectorAssemble(s->bv);
-	HYPRE_StructVectorSetConstantValues(s->xv, 0.0);
-	HYPRE_StructVectorAssemble(s->xv);
+	fc_hstruct *h = &f->ss->h;
+	fc_hstruct_set_vector(h, h->bv, buf);
+	HYPRE_StructVectorSetConstantValues(h->xv, 0.0);
+	HYPRE_StructVectorAssemble(h->xv);
 	/* hypre wants matrix entries: the neighbours' coefficients negated
 	 * (in a scratch array, the system stays as it is); the diagonal
 	 * raised by 1e-10 of itself, as for the pressure (PFMG's weights
@@ -125,11 +90,10 @@ fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
 #pragma omp parallel for schedule(static) if (n > f->omp_min)
 		for (long q = 0; q < n; q++)
 			buf[q] = sg * src[q];
-		HYPRE_StructMatrixSetBoxValues2(s->A, s->ilo, s->ihi, 1, &e,
-		                                s->vlo, s->vhi, buf);
+		fc_hstruct_set_entry(h, e, buf);
 	}
-	HYPRE_StructMatrixAssemble(s->A);
-	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
+	HYPRE_StructMatrixAssemble(h->A);
+	MPI_Comm comm = h->comm;
 	HYPRE_StructSolver solver, precond;
 	HYPRE_StructGMRESCreate(comm, &solver);
 	HYPRE_StructGMRESSetKDim(solver, m);
@@ -142,24 +106,19 @@ fc_status fc_flow_hypre_gmres(fc_flow *f, double *x, int m, double rtol,
 	HYPRE_StructPFMGSetMaxIter(precond, 1);
 	HYPRE_StructPFMGSetTol(precond, 0.0);
 	HYPRE_StructPFMGSetZeroGuess(precond);
-	HYPRE_StructPFMGSetRelaxType(precond, 2); /* red-black Gauss-Seidel */
-	HYPRE_StructPFMGSetRAPType(precond, 0);   /* Galerkin */
-	HYPRE_StructPFMGSetNumPreRelax(precond, 1);
-	HYPRE_StructPFMGSetNumPostRelax(precond, 1);
-	HYPRE_StructPFMGSetSkipRelax(precond, 1);
+	fc_hstruct_pfmg_options(precond, 2); /* red-black Gauss-Seidel */
 	HYPRE_StructGMRESSetPrecond(solver, HYPRE_StructPFMGSolve,
 	                            HYPRE_StructPFMGSetup, precond);
 	HYPRE_ClearAllErrors();
-	HYPRE_StructGMRESSetup(solver, s->A, s->bv, s->xv);
-	HYPRE_StructGMRESSolve(solver, s->A, s->bv, s->xv);
+	HYPRE_StructGMRESSetup(solver, h->A, h->bv, h->xv);
+	HYPRE_StructGMRESSolve(solver, h->A, h->bv, h->xv);
 	HYPRE_Int it = 0;
 	HYPRE_StructGMRESGetNumIterations(solver, &it);
 	HYPRE_ClearAllErrors(); /* "not converged" is the caller's to judge */
 	HYPRE_StructGMRESDestroy(solver);
 	HYPRE_StructPFMGDestroy(precond);
 	memset(buf, 0, (size_t)n * sizeof *buf);
-	HYPRE_StructVectorGetBoxValues2(s->xv, s->ilo, s->ihi, s->vlo, s->vhi,
-	                                buf);
+	fc_hstruct_get_vector(h, h->xv, buf);
 	/* a correction that is not finite on some rank (a breakdown of
 	 * PFMG) is not applied: *iters = -1 tells the caller */
 	const int lo[3] = {0, 0, 0}, hi[3] = {g->n[0], g->n[1], g->n[2]};

@@ -5,25 +5,17 @@
 #include <string.h>
 
 #ifdef FC_HAVE_MPI
-#include "grid/grid_impl.h"
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wstrict-prototypes"
-#include <HYPRE_struct_ls.h>
-#pragma GCC diagnostic pop
+#include "flow/hstruct.h"
 #endif
 
 struct fc_psolver {
 	fc_flow_psolver kind;
 	fc_mg *mg;
 #ifdef FC_HAVE_MPI
-	HYPRE_StructGrid grid;
-	HYPRE_StructStencil stencil;
-	HYPRE_StructMatrix A;
-	HYPRE_StructVector bv, xv;
+	fc_hstruct h;
 	HYPRE_StructSolver solver, precond;
 	int have_solver;
 	int warned_breakdown;
-	HYPRE_Int ilo[3], ihi[3], vlo[3], vhi[3];
 #endif
 };
 
@@ -72,28 +64,9 @@ fc_status fc_psolver_create(fc_flow *f, fc_psolver **out)
 		return FC_OK;
 	}
 #ifdef FC_HAVE_MPI
-	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
-	for (int a = 0; a < 3; a++) {
-		ps->ilo[a] = g->off[a];
-		ps->ihi[a] = g->off[a] + g->n[a] - 1;
-		ps->vlo[a] = g->off[a] - FC_NG;
-		ps->vhi[a] = g->off[a] - FC_NG + (a == 0 ? g->sx : a == 1 ? g->sy : g->sz) - 1;
-	}
-	HYPRE_StructGridCreate(comm, 3, &ps->grid);
-	HYPRE_StructGridSetExtents(ps->grid, ps->ilo, ps->ihi);
-	HYPRE_StructGridAssemble(ps->grid);
 	/* symmetric: the centre and the three low neighbours */
 	HYPRE_Int offs[4][3] = {{0, 0, 0}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}};
-	HYPRE_StructStencilCreate(3, 4, &ps->stencil);
-	for (int e = 0; e < 4; e++)
-		HYPRE_StructStencilSetElement(ps->stencil, e, offs[e]);
-	HYPRE_StructMatrixCreate(comm, ps->grid, ps->stencil, &ps->A);
-	HYPRE_StructMatrixSetSymmetric(ps->A, 1);
-	HYPRE_StructMatrixInitialize(ps->A);
-	HYPRE_StructVectorCreate(comm, ps->grid, &ps->bv);
-	HYPRE_StructVectorCreate(comm, ps->grid, &ps->xv);
-	HYPRE_StructVectorInitialize(ps->bv);
-	HYPRE_StructVectorInitialize(ps->xv);
+	fc_hstruct_create(g, 4, offs, 1, &ps->h);
 	*out = ps;
 	return FC_OK;
 #else
@@ -127,11 +100,7 @@ void fc_psolver_destroy(fc_psolver **pp)
 #ifdef FC_HAVE_MPI
 	if (ps->kind != FC_PSOLVER_MG) {
 		hypre_free_solver(ps);
-		HYPRE_StructVectorDestroy(ps->bv);
-		HYPRE_StructVectorDestroy(ps->xv);
-		HYPRE_StructMatrixDestroy(ps->A);
-		HYPRE_StructStencilDestroy(ps->stencil);
-		HYPRE_StructGridDestroy(ps->grid);
+		fc_hstruct_destroy(&ps->h);
 	}
 #endif
 	fc_free(ps);
@@ -139,20 +108,11 @@ void fc_psolver_destroy(fc_psolver **pp)
 }
 
 #ifdef FC_HAVE_MPI
-static void pfmg_options(HYPRE_StructSolver s, int relax)
-{
-	HYPRE_StructPFMGSetRelaxType(s, relax);
-	HYPRE_StructPFMGSetRAPType(s, 0);   /* Galerkin coarse operators */
-	HYPRE_StructPFMGSetNumPreRelax(s, 1);
-	HYPRE_StructPFMGSetNumPostRelax(s, 1);
-	HYPRE_StructPFMGSetSkipRelax(s, 1);
-}
-
 static fc_status hypre_solve(fc_flow *f, fc_psolver *ps, double *x,
                              int rebuild, int *iters, double *rel)
 {
 	const fc_grid *g = f->g;
-	MPI_Comm comm = *(MPI_Comm *)fc_grid_comm_ptr(g);
+	MPI_Comm comm = ps->h.comm;
 	/* hypre wants matrix entries: negate the neighbour coefficients.
 	 * And the diagonal raised by 1e-10 of itself: on a packed box at
 	 * 2.2 mm cells PFMG's V-cycle returned NaN on this (symmetric,
@@ -173,16 +133,11 @@ static fc_status hypre_solve(fc_flow *f, fc_psolver *ps, double *x,
 	}
 	double *vals[4] = {f->ap, w, s, bt};
 	for (HYPRE_Int e = 0; e < 4; e++)
-		HYPRE_StructMatrixSetBoxValues2(ps->A, ps->ilo, ps->ihi, 1, &e,
-		                                ps->vlo, ps->vhi, vals[e]);
-	HYPRE_StructMatrixAssemble(ps->A);
-	HYPRE_StructVectorSetBoxValues2(ps->bv, ps->ilo, ps->ihi, ps->vlo,
-	                                ps->vhi, f->b);
-	HYPRE_StructVectorAssemble(ps->bv);
+		fc_hstruct_set_entry(&ps->h, e, vals[e]);
+	HYPRE_StructMatrixAssemble(ps->h.A);
+	fc_hstruct_set_vector(&ps->h, ps->h.bv, f->b);
 	fc_grid_fill(g, x, 0.0);
-	HYPRE_StructVectorSetBoxValues2(ps->xv, ps->ilo, ps->ihi, ps->vlo,
-	                                ps->vhi, x);
-	HYPRE_StructVectorAssemble(ps->xv);
+	fc_hstruct_set_vector(&ps->h, ps->h.xv, x);
 	if (rebuild || !ps->have_solver) {
 		hypre_free_solver(ps);
 		if (ps->kind == FC_PSOLVER_HYPRE_PCG) {
@@ -197,20 +152,20 @@ static fc_status hypre_solve(fc_flow *f, fc_psolver *ps, double *x,
 			 * of this matrix on stretched grids and PCG breaks down
 			 * at its first iteration (zero or negative alpha): the
 			 * correction is then silently zero */
-			pfmg_options(ps->precond, 1);
+			fc_hstruct_pfmg_options(ps->precond, 1);
 			HYPRE_StructPCGSetPrecond(ps->solver, HYPRE_StructPFMGSolve,
 			                          HYPRE_StructPFMGSetup, ps->precond);
 			HYPRE_StructPCGSetTol(ps->solver, f->o.p_rtol);
 			HYPRE_StructPCGSetMaxIter(ps->solver, f->o.p_maxit);
-			HYPRE_StructPCGSetup(ps->solver, ps->A, ps->bv, ps->xv);
+			HYPRE_StructPCGSetup(ps->solver, ps->h.A, ps->h.bv, ps->h.xv);
 		} else {
 			HYPRE_StructPFMGCreate(comm, &ps->solver);
-			pfmg_options(ps->solver, 1); /* weighted Jacobi: red-black GS
+			fc_hstruct_pfmg_options(ps->solver, 1); /* weighted Jacobi: red-black GS
 						       * diverges here as a solver */
 			HYPRE_StructPFMGSetTol(ps->solver, f->o.p_rtol);
 			HYPRE_StructPFMGSetMaxIter(ps->solver, f->o.p_maxit);
 			HYPRE_StructPFMGSetLogging(ps->solver, 1);
-			HYPRE_StructPFMGSetup(ps->solver, ps->A, ps->bv, ps->xv);
+			HYPRE_StructPFMGSetup(ps->solver, ps->h.A, ps->h.bv, ps->h.xv);
 		}
 		ps->have_solver = 1;
 	}
@@ -219,11 +174,11 @@ static fc_status hypre_solve(fc_flow *f, fc_psolver *ps, double *x,
 	HYPRE_ClearAllErrors();
 	HYPRE_Int err = 0;
 	if (ps->kind == FC_PSOLVER_HYPRE_PCG) {
-		err = HYPRE_StructPCGSolve(ps->solver, ps->A, ps->bv, ps->xv);
+		err = HYPRE_StructPCGSolve(ps->solver, ps->h.A, ps->h.bv, ps->h.xv);
 		HYPRE_StructPCGGetNumIterations(ps->solver, &it);
 		HYPRE_StructPCGGetFinalRelativeResidualNorm(ps->solver, &r);
 	} else {
-		HYPRE_StructPFMGSolve(ps->solver, ps->A, ps->bv, ps->xv);
+		HYPRE_StructPFMGSolve(ps->solver, ps->h.A, ps->h.bv, ps->h.xv);
 		HYPRE_StructPFMGGetNumIterations(ps->solver, &it);
 		HYPRE_StructPFMGGetFinalRelativeResidualNorm(ps->solver, &r);
 	}
@@ -239,8 +194,7 @@ static fc_status hypre_solve(fc_flow *f, fc_psolver *ps, double *x,
 			       "mg or hypre-pfmg)");
 		ps->warned_breakdown = 1;
 	}
-	HYPRE_StructVectorGetBoxValues2(ps->xv, ps->ilo, ps->ihi, ps->vlo,
-	                                ps->vhi, x);
+	fc_hstruct_get_vector(&ps->h, ps->h.xv, x);
 	*iters = (int)it;
 	*rel = (double)r;
 	return FC_OK;

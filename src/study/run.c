@@ -597,12 +597,11 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	fo.monitor_user_only = 1;
 	fo.out_dir = r->dir;
 	fo.progress = 0;
-	{
-		/* the heat solve's memory counts in the check before the flow */
-		fc_heat_opts hm;
-		FC_TRY_GOTO(st, fc_heat_opts_from_params(&p, &hm), done);
-		fo.extra_bytes_per_cell = fc_heat_bytes_per_cell(&hm);
-	}
+	/* the heat settings now: the heat solve's memory counts in the check
+	 * before the flow */
+	fc_heat_opts ho;
+	FC_TRY_GOTO(st, fc_heat_opts_from_params(&p, &ho), done);
+	fo.extra_bytes_per_cell = fc_heat_bytes_per_cell(&ho);
 	FC_TRY_GOTO(st, fc_grid_create(&go, &g), done);
 	r->cells = fc_grid_global_cells(g);
 	FC_TRY_GOTO(st, fc_flow_create(g, &fo, &f), done);
@@ -729,8 +728,6 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		        fo.max_iter);
 
 	/* heat and vapour on the converged flow */
-	fc_heat_opts ho;
-	FC_TRY_GOTO(st, fc_heat_opts_from_params(&p, &ho), done);
 	if (tb && p.turb.immersed_walls) {
 		ho.wall_gamma = fc_turb_ib_wall_gamma;
 		ho.wall_user = tb;
