@@ -62,6 +62,9 @@ FC_API double fc_wall_uplus(double yplus);
 
 /** d u⁺ / d y⁺ of fc_wall_uplus(). */
 FC_API double fc_wall_duplus(double yplus);
+/** The same derivative where u⁺ is known (u⁺ = U / u_τ from
+ * fc_wall_utau()): no Newton iteration. */
+FC_API double fc_wall_duplus_at(double uplus);
 
 /** Kader's thermal law of the wall: T⁺ as a function of y⁺ >= 0 and the
  * molecular Prandtl (or Schmidt) number Pr > 0. */

@@ -34,7 +34,7 @@ static fc_status fill_zg(const fc_grid *g, double *v)
 	return FC_OK;
 }
 
-/* Derivative of cell field v along axis a at cell P. At a wall face the
+/* Derivative of cell field v along axis a at fluid cell P. At a wall face the
  * face value is `wall_zero` ? 0 (velocity: no slip) : v[P] (k, omega: no
  * flux); elsewhere the neighbour's centre value (ghosts included). */
 static double dcell(const fc_turb *t, const double *v, long P, const int id[3],
@@ -44,15 +44,15 @@ static double dcell(const fc_turb *t, const double *v, long P, const int id[3],
 	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
 	int i = id[a];
 	double xl, vl, xr, vr;
-	int box;
-	if (fc_turb_is_wall_face(t, P, id, a, 0, &box)) {
+	const unsigned wf = t->wface[P] >> (2 * a);
+	if (wf & 1u) {
 		xl = g->x[a][i];
 		vl = wall_zero ? 0.0 : v[P];
 	} else {
 		xl = g->xc[a][i - 1];
 		vl = v[P - st[a]];
 	}
-	if (fc_turb_is_wall_face(t, P, id, a, 1, &box)) {
+	if (wf & 2u) {
 		xr = g->x[a][i + 1];
 		vr = wall_zero ? 0.0 : v[P];
 	} else {
@@ -282,7 +282,7 @@ fc_status fc_turb_update(fc_turb *t)
 		if (t->o.wall == FC_TURB_WALL_AUTO) {
 			double ut = fc_wall_utau(y, U, nu);
 			w->utau = ut;
-			double yp = y * ut / nu, du = fc_wall_duplus(yp);
+			double du = ut > 0 ? fc_wall_duplus_at(U / ut) : 1.0;
 			double pw = rho * ut * ut * (1 - du) * ut * ut / nu * du;
 			double ol = ut / (sqrt(bs) * FC_TURB_KAPPA * y);
 			ow = sqrt(ow * ow + ol * ol);
@@ -315,7 +315,7 @@ fc_status fc_turb_update(fc_turb *t)
 		double ut;
 		if (t->o.wall == FC_TURB_WALL_AUTO) {
 			ut = fc_wall_utau(y, U, nu);
-			double yp = y * ut / nu, du = fc_wall_duplus(yp);
+			double du = ut > 0 ? fc_wall_duplus_at(U / ut) : 1.0;
 			double pw = rho * ut * ut * (1 - du) * ut * ut / nu * du;
 			double ol = ut / (sqrt(bs) * FC_TURB_KAPPA * y);
 			ow = sqrt(ow * ow + ol * ol);

@@ -147,6 +147,9 @@ fc_status fc_turb_walls_build(fc_turb *t, const double *wall_distance)
 	fc_flow *f = t->f;
 	/* first cells: every wall face of every fluid cell */
 	long cap = 64, n = 0;
+	fc_free(t->wface);
+	t->wface = fc_calloc(g->ntot, 1);
+	FC_CHECK(t->wface, FC_ERR_NOMEM, "turb: out of memory");
 	fc_turb_wcell *wc = fc_calloc((size_t)cap, sizeof *wc);
 	FC_CHECK(wc, FC_ERR_NOMEM, "turb: out of memory");
 	for (int k = 0; k < g->n[2]; k++)
@@ -161,6 +164,7 @@ fc_status fc_turb_walls_build(fc_turb *t, const double *wall_distance)
 						int box;
 						if (!fc_turb_is_wall_face(t, P, id, a, s, &box))
 							continue;
+						t->wface[P] |= (unsigned char)(1u << (2 * a + s));
 						if (n == cap) {
 							cap *= 2;
 							fc_turb_wcell *nw = fc_realloc(
@@ -484,6 +488,7 @@ void fc_turb_destroy(fc_turb **tp)
 	fc_grid_free(&t->inl[0]);
 	fc_grid_free(&t->inl[1]);
 	fc_free(t->wc);
+	fc_free(t->wface);
 	for (int c = 0; c < 3; c++)
 		fc_free(t->wm[c]);
 	fc_free(t->mon);

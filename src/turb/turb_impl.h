@@ -55,6 +55,10 @@ struct fc_turb {
 	double *wom;      /* omega fixed in first cells (0: free) */
 	fc_turb_wcell *wc;
 	long nwc;
+	/* per cell: bit 2a + s set where face (a, s) of a fluid cell is a
+	 * wall (fc_turb_is_wall_face, tabulated: the gradients ask it ~30
+	 * times per cell and iteration) */
+	unsigned char *wface;
 	fc_turb_wmom *wm[3];
 	long nwm[3];
 	double kin, omin;    /* inlet values of the reference speed */

@@ -38,11 +38,16 @@ double fc_wall_uplus(double yp)
 	return up;
 }
 
-double fc_wall_duplus(double yp)
+double fc_wall_duplus_at(double up)
 {
 	double d;
-	spalding_yp(fc_wall_uplus(yp), &d);
+	spalding_yp(up, &d);
 	return 1.0 / d;
+}
+
+double fc_wall_duplus(double yp)
+{
+	return fc_wall_duplus_at(fc_wall_uplus(yp));
 }
 
 double fc_wall_tplus(double yp, double Pr)

@@ -47,6 +47,9 @@ static void test_utau(void **state)
 			assert_true(isfinite(ut) && ut > 0);
 			/* it inverts the law */
 			FC_ASSERT_CLOSE(ut * fc_wall_uplus(y * ut / nu), U, 1e-9, 0);
+			/* the slope at the known u+ is the slope at y+ */
+			FC_ASSERT_CLOSE(fc_wall_duplus_at(U / ut),
+			                fc_wall_duplus(y * ut / nu), 1e-9, 0);
 		}
 	FC_ASSERT_CLOSE(fc_wall_utau(0.01, 0, nu), 0.0, 0, 0);
 	/* effective viscosity: mu in the sublayer, tau_w y / U in general */
