@@ -88,6 +88,12 @@ typedef struct fc_ib fc_ib;
 FC_API fc_status fc_ib_create(const fc_grid *g, const fc_scene *sc,
                               const fc_ib_opts *o, fc_ib **out);
 
+/** Bytes per cell (ghosts included) of the classification that
+ * fc_ib_create() keeps (and the masks it sets in a flow): an estimate for
+ * fc_flow_opts.extra_bytes_per_cell. Surface meshes and cut links come on
+ * top; they scale with the bodies' surface, not the grid's volume. */
+FC_API double fc_ib_bytes_per_cell(void);
+
 /**
  * The same for `n` spheres (centres `c`, radii `r` [m]) and an optional
  * package `pkg` (borrowed during the call). For verification cases.

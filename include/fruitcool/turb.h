@@ -185,6 +185,11 @@ typedef struct fc_turb fc_turb;
 FC_API fc_status fc_turb_create(fc_flow *f, const fc_turb_opts *o,
                                 const double *wall_distance, fc_turb **out);
 
+/** Bytes per cell (ghosts included) that fc_turb_create() and
+ * fc_turb_attach_ib() allocate (0 for FC_TURB_LAMINAR), an estimate for
+ * fc_flow_opts.extra_bytes_per_cell. */
+FC_API double fc_turb_bytes_per_cell(const fc_turb_opts *o);
+
 /**
  * The automatic wall treatment at the immersed bodies of `ib` (attached to
  * the same flow; borrowed, it must outlive the model). Call once after

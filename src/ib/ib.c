@@ -882,6 +882,14 @@ static fc_status ib_alloc(const fc_grid *g, const fc_package *pkg, int n,
 	return FC_OK;
 }
 
+double fc_ib_bytes_per_cell(void)
+{
+	/* class, body solid, three fluid-face and three blocked-face masks,
+	 * the nearest body, the wall distance; in the flow its solid mask and
+	 * three blocked-face masks */
+	return 1 + 1 + 3 + 3 + (double)sizeof(int) + 8 + 4;
+}
+
 fc_status fc_ib_create(const fc_grid *g, const fc_scene *sc,
                        const fc_ib_opts *o, fc_ib **out)
 {

@@ -597,13 +597,22 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	fo.monitor_user_only = 1;
 	fo.out_dir = r->dir;
 	fo.progress = 0;
-	/* the heat settings now: the heat solve's memory counts in the check
-	 * before the flow */
+	/* the heat and turbulence settings now: their memory, and the
+	 * classification's, counts in the check before the flow */
 	fc_heat_opts ho;
 	FC_TRY_GOTO(st, fc_heat_opts_from_params(&p, &ho), done);
-	fo.extra_bytes_per_cell = fc_heat_bytes_per_cell(&ho);
+	fc_turb_opts to;
+	FC_TRY_GOTO(st, fc_turb_opts_from_params(&p, &to), done);
+	fo.extra_bytes_per_cell = fc_heat_bytes_per_cell(&ho) +
+	                          fc_turb_bytes_per_cell(&to) +
+	                          fc_ib_bytes_per_cell();
 	FC_TRY_GOTO(st, fc_grid_create(&go, &g), done);
 	r->cells = fc_grid_global_cells(g);
+	if (g->rank == 0)
+		fc_log(FC_LOG_INFO, "%s: about %.2f GiB of memory per rank "
+		       "(estimate)", r->dir,
+		       fc_flow_memory_estimate(&go, &fo, g->nranks) /
+		               (1024.0 * 1024 * 1024));
 	FC_TRY_GOTO(st, fc_flow_create(g, &fo, &f), done);
 	fc_ib_opts io;
 	FC_TRY_GOTO(st, fc_ib_opts_from_params(&p, &io), done);
@@ -655,8 +664,6 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 			       ic.pocket, ic.blocked_faces, ic.cut_cells, r->u_in,
 			       ic.t_classify);
 	}
-	fc_turb_opts to;
-	FC_TRY_GOTO(st, fc_turb_opts_from_params(&p, &to), done);
 	if (to.model != FC_TURB_LAMINAR) {
 		FC_TRY_GOTO(st, fc_turb_create(f, &to, fc_ib_wall_distance(ib), &tb),
 		            done);

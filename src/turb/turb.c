@@ -98,6 +98,15 @@ double fc_turb_inlet_omega(double k, double length)
 	return sqrt(k) / (pow(FC_TURB_BETA_STAR, 0.25) * length);
 }
 
+double fc_turb_bytes_per_cell(const fc_turb_opts *o)
+{
+	if (!o || o->model == FC_TURB_LAMINAR)
+		return 0;
+	/* the 14 fields of fc_turb_create, the friction velocity at bodies,
+	 * the two inlet profiles, the wall-face table */
+	return 8.0 * (14 + 1 + 2) + 1;
+}
+
 /* ------------------------------------------------------------------ walls */
 
 int fc_turb_is_wall_face(const fc_turb *t, long P, const int id[3], int a,
