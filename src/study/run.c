@@ -1057,7 +1057,9 @@ fc_status fc_study_run(const fc_params *p, const char *out, fc_study **res)
 	for (int q = 0; q < 2; q++)
 		FC_TRY_GOTO(st, fc_hash_file(scene[q], &h_scene[q]), done);
 
-	/* 3. the CFD runs */
+	/* 3. the CFD runs; an interrupt stops them (the interrupted run keeps
+	 * its state) and the report below shows the runs done */
+	char stopped[1024] = "";
 	for (int q = 0; q < s->nrun; q++) {
 		fc_study_cfd *r = &s->run[q];
 		char name[96];
@@ -1065,7 +1067,12 @@ fc_status fc_study_run(const fc_params *p, const char *out, fc_study **res)
 		         r->level ? (r->level == 1 ? " grid 1" : " grid 2") : "");
 		progress_stage(&sp, name);
 		int k = !strcmp(r->geometry, "spheres");
-		FC_TRY_GOTO(st, cfd_run(p, out, scene[k], h_scene[k], r, &sp), done);
+		fc_status rs = cfd_run(p, out, scene[k], h_scene[k], r, &sp);
+		if (rs == FC_ERR_INTERRUPTED) {
+			snprintf(stopped, sizeof stopped, "%s", fc_error_message());
+			break;
+		}
+		FC_TRY_GOTO(st, rs, done);
 		fc_log(FC_LOG_INFO,
 		       "%s: dp box %.4g Pa, dp fruit %.4g Pa, h %.4g W/(m2 K), %s "
 		       "after %.0f iterations",
@@ -1081,6 +1088,17 @@ fc_status fc_study_run(const fc_params *p, const char *out, fc_study **res)
 		FC_TRY_GOTO(st, fc_study_report(p, out, s), done);
 		s->wall_report = fc_time_now() - t;
 		FC_TRY_GOTO(st, write_timings(s), done);
+	}
+	if (stopped[0]) {
+		int ndone = 0;
+		for (int q = 0; q < s->nrun; q++)
+			ndone += s->run[q].done != 0;
+		fc_progress_end(&sp.pr, "interrupted");
+		if (rank == 0)
+			fc_log(FC_LOG_INFO, "%s/report.md: the %d of %d runs done "
+			       "so far", out, ndone, s->nrun);
+		st = FC_FAIL(FC_ERR_INTERRUPTED, "%s", stopped);
+		goto done;
 	}
 	fc_progress_end(&sp.pr, "done");
 done:

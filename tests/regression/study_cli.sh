@@ -1,7 +1,8 @@
 #!/bin/sh
 # fruitcool run end to end on a tiny study (few fruit, coarse grid): the
 # outputs, the skip of current stages, the resume of a CFD run killed with
-# SIGKILL, the redo of what changed, and errors on bad input.
+# SIGKILL, the report of the runs done when interrupted, the redo of what
+# changed, and errors on bad input.
 # usage: study_cli.sh FRUITCOOL WORKDIR SRCDIR
 set -eu
 bin=$1 work=$2 src=$(cd "$3" && pwd)
@@ -87,6 +88,25 @@ grep -q "resuming at iteration" killerr.txt || { cat killerr.txt; fail "did not 
 grep -q "pack: current, skipped" killerr.txt || fail "packing redone after the kill"
 [ -s kill/cfd/fruit-2/metrics.tsv ] || fail "resumed run has no metrics"
 grep -q "^iterations	400" kill/cfd/fruit-2/metrics.tsv || fail "resumed run did not reach max_iter"
+
+# 4b. SIGINT during the spheres' run: exit 130, the interrupted run keeps
+# its state, and the report shows the run done (apples) without the other
+rm -rf kill/cfd/spheres-2
+"$bin" run tiny.ini --out kill --set flow.max_iter=400 --set flow.tol=1e-12 \
+	--set flow.monitor_tol=1e-14 > int.txt 2> interr.txt &
+pid=$!
+n=0
+while [ ! -s kill/cfd/spheres-2/state.fcs ] && [ $n -lt 600 ]; do sleep 0.2; n=$((n + 1)); done
+[ -s kill/cfd/spheres-2/state.fcs ] || { kill -9 $pid; fail "no spheres state written"; }
+kill -INT $pid
+rc=0
+wait $pid || rc=$?
+[ $rc -eq 130 ] || { cat interr.txt; fail "interrupted study exited with $rc, not 130"; }
+[ -s kill/cfd/spheres-2/metrics.tsv ] && fail "spheres run finished before the interrupt"
+grep -q "runs done so far" interr.txt || { cat interr.txt; fail "no word of a partial report"; }
+grep -q "^2,braeburn," kill/results.csv || fail "partial results.csv lacks the apples"
+grep -q "^2,spheres," kill/results.csv && fail "partial results.csv has the interrupted spheres"
+grep -q "braeburn" kill/report.md || fail "partial report.md lacks the apples"
 
 # 5. bad input
 expect_fail() {
