@@ -1103,9 +1103,10 @@ fc_status fc_study_run(const fc_params *p, const char *out, fc_study **res)
 	fc_progress_end(&sp.pr, "done");
 done:
 	if (logf) {
-		if (st != FC_OK)
-			fc_log(FC_LOG_ERROR, "%s", fc_error_message());
 		fc_log_set_file(NULL);
+		/* into the log file only: the caller reports it on the terminal */
+		if (st != FC_OK)
+			fprintf(logf, "error: %s\n", fc_error_message());
 		fclose(logf);
 	}
 	if (res && st == FC_OK)
