@@ -511,24 +511,54 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	ph.study.rates[0] = ph.study.geometries[0] = ph.study.reference[0] = 0;
 	ph.study.grid_levels = 0;
 	ph.study.grid_ratio = ph.study.grid_rate = 0;
-	uint64_t hf = fc_params_hash(&ph, "study,grid,flow,turb,ib");
-	hf = fc_hash_bytes(hf, &h_in, sizeof h_in);
-	hf = fc_hash_bytes(hf, &r->rate, sizeof r->rate);
-	hf = fc_hash_str(hf, r->geometry);
+	/* Nor are the flow's stopping controls (when to stop, not what is
+	 * solved) or its output and memory settings: a run stopped at
+	 * flow.max_iter resumes from its state when the cap is raised. The
+	 * stopping controls count in the run's own stamp (hs), so that such
+	 * a change redoes the run from its state; the output settings in
+	 * none. The earlier form of the stamps (everything hashed) is still
+	 * recognised, so that a run folder written before resumes. */
+	uint64_t hf_old = fc_params_hash(&ph, "study,grid,flow,turb,ib");
+	fc_params pq = ph;
+	pq.flow.max_iter = pq.flow.monitor_window = 0;
+	pq.flow.tol = pq.flow.monitor_tol = 0;
+	pq.flow.write_every = pq.flow.restart_every = 0;
+	pq.flow.memory_limit = 0;
+	uint64_t hf = fc_params_hash(&pq, "study,grid,flow,turb,ib");
+	uint64_t hs = FC_HASH_INIT;
+	hs = fc_hash_bytes(hs, &p.flow.max_iter, sizeof p.flow.max_iter);
+	hs = fc_hash_bytes(hs, &p.flow.monitor_window,
+	                   sizeof p.flow.monitor_window);
+	hs = fc_hash_bytes(hs, &p.flow.tol, sizeof p.flow.tol);
+	hs = fc_hash_bytes(hs, &p.flow.monitor_tol, sizeof p.flow.monitor_tol);
+	uint64_t *hfs[2] = {&hf_old, &hf};
+	for (int q = 0; q < 2; q++) {
+		*hfs[q] = fc_hash_bytes(*hfs[q], &h_in, sizeof h_in);
+		*hfs[q] = fc_hash_bytes(*hfs[q], &r->rate, sizeof r->rate);
+		*hfs[q] = fc_hash_str(*hfs[q], r->geometry);
+	}
 	uint64_t hh = fc_params_hash(&ph, "heat,vapour,cooling");
-	uint64_t h = fc_hash_bytes(hf, &hh, sizeof hh);
-	char metrics[4200], inputs[4200], state[4200], path[4200];
+	uint64_t h = fc_hash_bytes(fc_hash_bytes(hf, &hh, sizeof hh), &hs,
+	                           sizeof hs);
+	uint64_t h_old = fc_hash_bytes(hf_old, &hh, sizeof hh);
+	char metrics[4200], inputs[4200], state[4200], path[4200], stop[4200];
 	FC_TRY(fc_mkdir_p(r->dir));
 	snprintf(metrics, sizeof metrics, "%s/metrics.tsv", r->dir);
 	snprintf(inputs, sizeof inputs, "%s/.inputs", r->dir);
 	snprintf(state, sizeof state, "%s/state.fcs", r->dir);
-	if (fc_study_stamp_read(metrics) == h) {
+	snprintf(stop, sizeof stop, "%s/.stop", r->dir);
+	uint64_t hm = fc_study_stamp_read(metrics);
+	if (hm == h || hm == h_old) {
 		FC_TRY(fc_study_read_metrics(r, metrics));
 		r->done = r->skipped = 1;
 		fc_log(FC_LOG_INFO, "%s: current, skipped", r->dir);
 		return FC_OK;
 	}
-	int resume = fc_study_stamp_read(inputs) == hf && fc_path_exists(state);
+	uint64_t hin = fc_study_stamp_read(inputs);
+	int resume = (hin == hf || hin == hf_old) && fc_path_exists(state);
+	/* the stored flow was stopped by the same controls as now (an
+	 * earlier-form stamp hashed them) */
+	int same_stop = hin == hf_old || fc_study_stamp_read(stop) == hs;
 	/* the metrics of an earlier solve of this flow (other heat settings):
 	 * the flow's own figures when the resumed flow has nothing left to
 	 * do; the file goes, so that no later skip can find it stale */
@@ -544,8 +574,10 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 			snprintf(path, sizeof path, "%s/%s", r->dir, old[q]);
 			unlink(path);
 		}
-		FC_TRY(fc_study_stamp_write(inputs, hf));
 	}
+	if (hin != hf)
+		FC_TRY(fc_study_stamp_write(inputs, hf));
+	FC_TRY(fc_study_stamp_write(stop, hs));
 
 	fc_scene *sc = NULL;
 	fc_grid *g = NULL;
@@ -699,7 +731,7 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	}
 	fc_flow_stats fs;
 	memset(&fs, 0, sizeof fs);
-	if (have_old && prev.converged > 0) {
+	if (have_old && prev.converged > 0 && same_stop) {
 		/* a converged flow stays as it was stored: iterating it again
 		 * would only refill the monitors' window and move its figures
 		 * within the tolerances */
@@ -727,7 +759,8 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	            done);
 	if (!(r->converged > 0) && r->res_max > 0)
 		FC_WARN("%s: the flow did not converge within flow.max_iter = %d "
-		        "(largest residual %.2g); rerun to continue",
+		        "(largest residual %.2g); rerun with a larger "
+		        "flow.max_iter to continue from here",
 		        r->dir, fo.max_iter, r->res_max);
 	else if (!(r->converged > 0)) /* a stored state without its record */
 		FC_WARN("%s: the stored flow stopped at flow.max_iter = %d; "

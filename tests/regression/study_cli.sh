@@ -108,6 +108,15 @@ grep -q "^2,braeburn," kill/results.csv || fail "partial results.csv lacks the a
 grep -q "^2,spheres," kill/results.csv && fail "partial results.csv has the interrupted spheres"
 grep -q "braeburn" kill/report.md || fail "partial report.md lacks the apples"
 
+# 4c. a run stopped at flow.max_iter continues from its state when the cap
+# is raised (the stopping controls are not inputs of the flow's state)
+"$bin" run tiny.ini --out kill --set flow.max_iter=450 --set flow.tol=1e-12 \
+	--set flow.monitor_tol=1e-14 --set study.geometries=fruit > more.txt 2> moreerr.txt ||
+	{ cat moreerr.txt; fail "raised max_iter"; }
+grep -q "fruit-2: resuming at iteration 400" moreerr.txt ||
+	{ cat moreerr.txt; fail "a raised flow.max_iter did not resume the stored flow"; }
+grep -q "^iterations	450" kill/cfd/fruit-2/metrics.tsv || fail "the resumed run did not reach the new cap"
+
 # 5. bad input
 expect_fail() {
 	msg=$1; shift
