@@ -128,6 +128,16 @@ fc_status fc_flow_check(const fc_grid_opts *go, const fc_flow_opts *o)
 	return FC_OK;
 }
 
+/* Bytes a rank needs for a block of `padded` cells with its ghosts, of
+ * which `cells` are its own: the flow's arrays, what the caller adds per
+ * cell (turbulence, heat), and the pressure solver's. */
+static double memory_need(double padded, double cells, const fc_flow_opts *o)
+{
+	double narrays = 20; /* u, u*, D (3 each), p, p', mu, 8 coefficients */
+	return padded * (8 * narrays + fmax(o->extra_bytes_per_cell, 0)) +
+	       cells * fc_psolver_bytes_per_cell(o->psolver);
+}
+
 double fc_flow_memory_estimate(const fc_grid_opts *go, const fc_flow_opts *o,
                                int nranks)
 {
@@ -143,9 +153,7 @@ double fc_flow_memory_estimate(const fc_grid_opts *go, const fc_flow_opts *o,
 		/* flat grids: pad in two directions only (coarse bound) */
 		padded = per * 2.5 + 1e4;
 	}
-	double narrays = 20; /* u, u*, D (3 each), p, p', mu, 8 coefficients */
-	return padded * (8 * narrays + fmax(o->extra_bytes_per_cell, 0)) +
-	       per * fc_psolver_bytes_per_cell(o->psolver);
+	return memory_need(padded, per, o);
 }
 
 /* Available memory of the node [bytes] (MemAvailable), 0 if unknown. */
@@ -431,10 +439,7 @@ fc_status fc_flow_create(const fc_grid *g, const fc_flow_opts *o,
 	}
 	FC_TRY(fc_flow_check(&go, o));
 	/* memory: decide before the big allocations */
-	double arrays = (20.0 * 8 + fmax(o->extra_bytes_per_cell, 0)) *
-	                (double)g->ntot;
-	double need = arrays + (double)fc_grid_cells(g) *
-	                               fc_psolver_bytes_per_cell(o->psolver);
+	double need = memory_need((double)g->ntot, (double)fc_grid_cells(g), o);
 	double limit = o->memory_limit;
 	const char *what = "flow.memory_limit";
 	if (!(limit > 0)) {

@@ -489,6 +489,28 @@ static fc_status cooling(const fc_params *p, const fc_heat_result *hr,
 	return st;
 }
 
+/* The flow's stopping controls: when to stop, not what is solved. Returns
+ * their hash (the run's .stop stamp) and zeroes them in *fl, so that they
+ * stay out of the hash of the flow's inputs. */
+static uint64_t flow_stop_controls(fc_params_flow *fl)
+{
+	struct {
+		void *v;
+		size_t n;
+	} key[] = {
+		{&fl->max_iter, sizeof fl->max_iter},
+		{&fl->monitor_window, sizeof fl->monitor_window},
+		{&fl->tol, sizeof fl->tol},
+		{&fl->monitor_tol, sizeof fl->monitor_tol},
+	};
+	uint64_t h = FC_HASH_INIT;
+	for (size_t q = 0; q < sizeof key / sizeof key[0]; q++) {
+		h = fc_hash_bytes(h, key[q].v, key[q].n);
+		memset(key[q].v, 0, key[q].n);
+	}
+	return h;
+}
+
 /* Run (or resume, or skip) one CFD run. */
 static fc_status cfd_run(const fc_params *p0, const char *out,
                          const char *scene_path, uint64_t h_in,
@@ -520,17 +542,10 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	 * recognised, so that a run folder written before resumes. */
 	uint64_t hf_old = fc_params_hash(&ph, "study,grid,flow,turb,ib");
 	fc_params pq = ph;
-	pq.flow.max_iter = pq.flow.monitor_window = 0;
-	pq.flow.tol = pq.flow.monitor_tol = 0;
+	uint64_t hs = flow_stop_controls(&pq.flow);
 	pq.flow.write_every = pq.flow.restart_every = 0;
 	pq.flow.memory_limit = 0;
 	uint64_t hf = fc_params_hash(&pq, "study,grid,flow,turb,ib");
-	uint64_t hs = FC_HASH_INIT;
-	hs = fc_hash_bytes(hs, &p.flow.max_iter, sizeof p.flow.max_iter);
-	hs = fc_hash_bytes(hs, &p.flow.monitor_window,
-	                   sizeof p.flow.monitor_window);
-	hs = fc_hash_bytes(hs, &p.flow.tol, sizeof p.flow.tol);
-	hs = fc_hash_bytes(hs, &p.flow.monitor_tol, sizeof p.flow.monitor_tol);
 	uint64_t *hfs[2] = {&hf_old, &hf};
 	for (int q = 0; q < 2; q++) {
 		*hfs[q] = fc_hash_bytes(*hfs[q], &h_in, sizeof h_in);

@@ -97,10 +97,9 @@ double fc_wall_mu_eff(double y, double U, double rho, double mu)
 	double ut = fc_wall_utau(y, U, nu);
 	if (!(ut > 0))
 		return mu;
-	double yp = y * ut / nu;
-	/* tau_w y / U = mu y+ / u+ (>= mu) */
-	double up = fc_wall_uplus(yp);
-	return up > 0 ? fmax(mu, mu * yp / up) : mu;
+	/* tau_w y / U = rho u_tau^2 y / U = mu y+ / u+ (>= mu): u_tau solves
+	 * the law at this U, so u+ = U / u_tau needs no second solve */
+	return fmax(mu, rho * ut * ut * y / U);
 }
 
 double fc_wall_gamma_eff(double y, double utau, double rho, double mu,

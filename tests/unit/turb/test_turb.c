@@ -50,6 +50,11 @@ static void test_utau(void **state)
 			/* the slope at the known u+ is the slope at y+ */
 			FC_ASSERT_CLOSE(fc_wall_duplus_at(U / ut),
 			                fc_wall_duplus(y * ut / nu), 1e-9, 0);
+			/* the wall viscosity is mu y+ / u+(y+) of the law */
+			double yp = y * ut / nu;
+			FC_ASSERT_CLOSE(fc_wall_mu_eff(y, U, 1.2, 1.2 * nu),
+			                fmax(1.2 * nu, 1.2 * nu * yp / fc_wall_uplus(yp)),
+			                1e-9, 0);
 		}
 	FC_ASSERT_CLOSE(fc_wall_utau(0.01, 0, nu), 0.0, 0, 0);
 	/* effective viscosity: mu in the sublayer, tau_w y / U in general */
