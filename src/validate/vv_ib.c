@@ -599,9 +599,9 @@ static fc_status sphere_turbulent(fc_vv_report *r, const double dh[2])
 		fc_vv_sphere c;
 		fc_vv_sphere_defaults(&c, re, env_double(q ? "FC_VV_TURB_DH1" : "FC_VV_TURB_DH0",
 		                                   dh[q]));
-		c.turb = 1;
+		c.turb = (int)env_double("FC_VV_TURB_ON", 1);
 		c.wall_ib = (int)env_double("FC_VV_TURB_WALL_IB", 1);
-		c.ti = 0.05;
+		c.ti = env_double("FC_VV_TURB_TI", 0.05);
 		c.tl = env_double("FC_VV_TURB_LEN", 0.1);
 		FC_TRY(fc_vv_sphere_run(&c));
 		nu[q] = c.nu;
