@@ -539,6 +539,7 @@ void fc_flow_destroy(fc_flow **fp)
 	fc_free(f->kv);
 	fc_free(f->scratch);
 	fc_free(f->partial);
+	fc_flow_lineseg_free(f);
 	fc_free(f->mon_hist);
 	fc_free(f);
 	*fp = NULL;
@@ -609,6 +610,8 @@ fc_status fc_flow_solid_mask(fc_flow *f, unsigned char **mask)
 	}
 	*mask = f->solid;
 	f->have_D = 0; /* the caller may change it: D of the old masks */
+	for (int c = 0; c < 3; c++)
+		f->seg[c].valid = 0; /* and the runs between blocked faces */
 	return FC_OK;
 }
 
@@ -622,6 +625,7 @@ fc_status fc_flow_face_mask(fc_flow *f, int axis, unsigned char **mask)
 	}
 	*mask = f->fblock[axis];
 	f->have_D = 0;
+	f->seg[axis].valid = 0;
 	return FC_OK;
 }
 

@@ -51,6 +51,19 @@ typedef struct fc_psolver fc_psolver;
 /* The hypre system of the scalars (hscalar.c). */
 typedef struct fc_ssolver fc_ssolver;
 
+/* The runs of coupled rows along the x lines of a velocity component's
+ * unknowns [lo, hi): the rows between them are blocked faces (u = 0, an
+ * identity row), which the x-line sweeps leave as they are. Line L (j =
+ * lo[1] + L % nj, k = lo[2] + L / nj) has the runs run[2 r], run[2 r + 1]
+ * (i - lo[0], end excluded) for r in [off[L], off[L + 1]). */
+typedef struct fc_lineseg {
+	int valid;
+	int lo[3], hi[3];
+	long *off;
+	int *run;
+	long cells; /* rows in the runs */
+} fc_lineseg;
+
 /* Per-phase timing and traffic. */
 typedef struct fc_flow_timers {
 	double massemble, msolve, passemble, psolve, output;
@@ -72,6 +85,7 @@ struct fc_flow {
 	double *ap, *an[6], *b; /* the current linear system */
 	unsigned char *solid;   /* solid-cell mask (NULL: none) */
 	unsigned char *fblock[3]; /* blocked faces per axis (NULL: none) */
+	fc_lineseg seg[3];        /* the coupled runs of the masks (solve.c) */
 	int mu_uniform;  /* 1 while mu is the constant o.mu */
 	int has_outlet;  /* some side fixes the pressure */
 	fc_eqgeo geo[4]; /* u, v, w, cells */
@@ -186,6 +200,20 @@ fc_status fc_flow_uniform_D(fc_flow *f);
 /* Zebra x-line Gauss-Seidel sweeps on f's system for x over [lo, hi). */
 fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
                               const int lo[3], const int hi[3], int sweeps);
+/* The same, the x lines only over the runs of `seg` (NULL: whole lines);
+ * the rows outside them must be identity rows whose x is already their
+ * value. */
+fc_status fc_flow_line_sweeps_runs(fc_flow *f, fc_grid_loc loc, double *x,
+                                   const int lo[3], const int hi[3],
+                                   int sweeps, const fc_lineseg *seg);
+/* The runs of open faces along the x lines of component c's unknowns
+ * [lo, hi) in f->seg[c] (solve.c; kept while the masks and [lo, hi)
+ * stay): the momentum sweeps skip the blocked faces between them, a third
+ * to a half of a packed box's faces. */
+fc_status fc_flow_lineseg_build(fc_flow *f, int c, const int lo[3],
+                                const int hi[3]);
+/* Free the run tables of the masks. */
+void fc_flow_lineseg_free(fc_flow *f);
 /* One cycle of GMRES(m) on f's system for x over [lo, hi), right-
  * preconditioned by `sweeps` line sweeps from zero; stops at m
  * iterations or a residual below rtol times the first. The system's rows

@@ -33,9 +33,9 @@ static inline double *thread_scratch(fc_flow *f, size_t need)
 	return f->scratch + (size_t)t * f->scratch_per_thread;
 }
 
-/* x lines of one colour. */
+/* x lines of one colour, over the runs of seg (NULL: whole lines). */
 static void sweep_x(fc_flow *f, double *x, const int lo[3], const int hi[3],
-                    int colour)
+                    int colour, const fc_lineseg *seg)
 {
 	const fc_grid *g = f->g;
 	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
@@ -56,33 +56,41 @@ static void sweep_x(fc_flow *f, double *x, const int lo[3], const int hi[3],
 			int k = lo[2] + (int)(L / nj);
 			if (((j + k + par0) & 1) != colour)
 				continue;
-			long base = (long)FC_IDX_RAW(g, lo[0], j, k);
-			const double *xs = x + base - s1, *xn = x + base + s1,
-			             *xb = x + base - s2, *xt = x + base + s2;
-			double *xl = x + base;
-			double Pm = 0, Qm = x[base - 1];
-			for (int i = 0; i < ni; i++) {
-				long P = base + i;
-				double r = b[P] + a2[P] * xs[i] + a3[P] * xn[i] +
-				           a4[P] * xb[i] + a5[P] * xt[i];
-				double w = a0[P];
-				double den = ap[P] - w * Pm;
-				double e = a1[P];
-				if (i == ni - 1) {
-					r += e * xl[ni];
-					e = 0;
+			const int whole[2] = {0, ni};
+			const int *run = seg ? seg->run + 2 * seg->off[L] : whole;
+			const long nrun = seg ? seg->off[L + 1] - seg->off[L] : 1;
+			for (long r0 = 0; r0 < nrun; r0++) {
+				/* one run [i0, i1) of the line, its ends' neighbours
+				 * fixed (the line's ghosts or blocked faces) */
+				const int i0 = run[2 * r0], m = run[2 * r0 + 1] - i0;
+				long base = (long)FC_IDX_RAW(g, lo[0] + i0, j, k);
+				const double *xs = x + base - s1, *xn = x + base + s1,
+				             *xb = x + base - s2, *xt = x + base + s2;
+				double *xl = x + base;
+				double Pm = 0, Qm = x[base - 1];
+				for (int i = 0; i < m; i++) {
+					long P = base + i;
+					double r = b[P] + a2[P] * xs[i] + a3[P] * xn[i] +
+					           a4[P] * xb[i] + a5[P] * xt[i];
+					double w = a0[P];
+					double den = ap[P] - w * Pm;
+					double e = a1[P];
+					if (i == m - 1) {
+						r += e * xl[m];
+						e = 0;
+					}
+					double inv = 1.0 / den;
+					Pm = e * inv;
+					Qm = (r + w * Qm) * inv;
+					Pc[i] = Pm;
+					Qc[i] = Qm;
 				}
-				double inv = 1.0 / den;
-				Pm = e * inv;
-				Qm = (r + w * Qm) * inv;
-				Pc[i] = Pm;
-				Qc[i] = Qm;
-			}
-			double nx = Qc[ni - 1];
-			xl[ni - 1] = nx;
-			for (int i = ni - 2; i >= 0; i--) {
-				nx = Qc[i] + Pc[i] * nx;
-				xl[i] = nx;
+				double nx = Qc[m - 1];
+				xl[m - 1] = nx;
+				for (int i = m - 2; i >= 0; i--) {
+					nx = Qc[i] + Pc[i] * nx;
+					xl[i] = nx;
+				}
 			}
 		}
 	}
@@ -176,12 +184,19 @@ static fc_status exchange(fc_flow *f, fc_grid_loc loc, double *x)
 fc_status fc_flow_line_sweeps(fc_flow *f, fc_grid_loc loc, double *x,
                               const int lo[3], const int hi[3], int sweeps)
 {
+	return fc_flow_line_sweeps_runs(f, loc, x, lo, hi, sweeps, NULL);
+}
+
+fc_status fc_flow_line_sweeps_runs(fc_flow *f, fc_grid_loc loc, double *x,
+                                   const int lo[3], const int hi[3],
+                                   int sweeps, const fc_lineseg *seg)
+{
 	for (int a = 0; a < 3; a++)
 		if (hi[a] <= lo[a])
 			return FC_OK;
 	for (int sw = 0; sw < sweeps; sw++) {
 		for (int colour = 0; colour < 2; colour++) {
-			sweep_x(f, x, lo, hi, colour);
+			sweep_x(f, x, lo, hi, colour, seg);
 			FC_TRY(exchange(f, loc, x));
 		}
 		for (int a = 1; a < 3 && f->o.adi; a++) {

@@ -14,8 +14,14 @@ static void copy_field(const fc_grid *g, double *dst, const double *src,
 		dst[q] = src[q];
 }
 
-/* Blocked faces (next to a solid cell, or marked): u = 0, no velocity
- * correction. */
+/* Is face P of component c blocked (next to a solid cell, or marked)? */
+static inline int blocked_face(const fc_flow *f, int c, long P, long stc)
+{
+	return (f->solid && (f->solid[P] || f->solid[P - stc])) ||
+	       (f->fblock[c] && f->fblock[c][P]);
+}
+
+/* Blocked faces: u = 0, no velocity correction. */
 static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3])
 {
 	const fc_grid *g = f->g;
@@ -24,10 +30,7 @@ static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3])
 		for (int j = lo[1]; j < hi[1]; j++)
 			for (int i = lo[0]; i < hi[0]; i++) {
 				long P = (long)FC_IDX_RAW(g, i, j, k);
-				int blocked = (f->solid && (f->solid[P] ||
-				                            f->solid[P - st[c]])) ||
-				              (f->fblock[c] && f->fblock[c][P]);
-				if (!blocked)
+				if (!blocked_face(f, c, P, st[c]))
 					continue;
 				f->ap[P] = 1;
 				f->b[P] = 0;
@@ -36,6 +39,69 @@ static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3])
 				f->D[c][P] = 0;
 				f->us[c][P] = 0;
 			}
+}
+
+void fc_flow_lineseg_free(fc_flow *f)
+{
+	for (int c = 0; c < 3; c++) {
+		fc_free(f->seg[c].off);
+		fc_free(f->seg[c].run);
+		memset(&f->seg[c], 0, sizeof f->seg[c]);
+	}
+}
+
+fc_status fc_flow_lineseg_build(fc_flow *f, int c, const int lo[3],
+                                const int hi[3])
+{
+	fc_lineseg *s = &f->seg[c];
+	if (s->valid && !memcmp(s->lo, lo, sizeof s->lo) &&
+	    !memcmp(s->hi, hi, sizeof s->hi))
+		return FC_OK;
+	const fc_grid *g = f->g;
+	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
+	fc_free(s->off);
+	fc_free(s->run);
+	memset(s, 0, sizeof *s);
+	const int ni = hi[0] - lo[0], nj = hi[1] - lo[1], nk = hi[2] - lo[2];
+	if (ni <= 0 || nj <= 0 || nk <= 0)
+		return FC_OK;
+	const long nlines = (long)nj * nk;
+	s->off = fc_calloc((size_t)nlines + 1, sizeof *s->off);
+	FC_CHECK(s->off, FC_ERR_NOMEM, "flow: out of memory");
+	/* pass 0 counts the runs, pass 1 stores them */
+	for (int pass = 0; pass < 2; pass++) {
+		long nr = 0;
+		for (long L = 0; L < nlines; L++) {
+			int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
+			long base = (long)FC_IDX_RAW(g, lo[0], j, k);
+			if (pass == 0)
+				s->off[L] = nr;
+			int open = 0;
+			for (int i = 0; i <= ni; i++) {
+				int o = i < ni && !blocked_face(f, c, base + i, st[c]);
+				if (o && !open && pass)
+					s->run[2 * nr] = i;
+				if (!o && open) {
+					if (pass)
+						s->run[2 * nr + 1] = i;
+					nr++;
+				}
+				open = o;
+			}
+		}
+		if (pass == 0) {
+			s->off[nlines] = nr;
+			s->run = fc_malloc((size_t)(2 * nr + 2), sizeof *s->run);
+			FC_CHECK(s->run, FC_ERR_NOMEM, "flow: out of memory");
+		}
+	}
+	s->cells = 0;
+	for (long r = 0; r < s->off[nlines]; r++)
+		s->cells += s->run[2 * r + 1] - s->run[2 * r];
+	memcpy(s->lo, lo, sizeof s->lo);
+	memcpy(s->hi, hi, sizeof s->hi);
+	s->valid = 1;
+	return FC_OK;
 }
 
 /* Weights of a projection where no iteration has set D (a state read from
@@ -106,8 +172,13 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 		if (f->solid || f->fblock[c])
 			apply_mask(f, c, lo, hi);
 		double tb = fc_time_now();
-		FC_TRY(fc_flow_line_sweeps(f, (fc_grid_loc)c, f->us[c], lo, hi,
-		                           f->o.momentum_sweeps));
+		const fc_lineseg *seg = NULL;
+		if (f->solid || f->fblock[c]) {
+			FC_TRY(fc_flow_lineseg_build(f, c, lo, hi));
+			seg = &f->seg[c];
+		}
+		FC_TRY(fc_flow_line_sweeps_runs(f, (fc_grid_loc)c, f->us[c], lo, hi,
+		                                f->o.momentum_sweeps, seg));
 		if (g->nranks > 1)
 			FC_TRY(fc_grid_halo(g, (fc_grid_loc)c, f->D[c]));
 		double tc = fc_time_now();

@@ -441,6 +441,73 @@ static void test_solid_and_hooks(void **state)
 	fc_grid_destroy(&g);
 }
 
+/* The x-line sweeps over the runs between blocked faces give the same
+ * bits as over whole lines, on a system with identity rows (u = 0) at
+ * the blocked faces and random couplings elsewhere; the runs hold the
+ * open faces, and the table goes stale when the masks are handed out. */
+static void test_line_runs(void **state)
+{
+	(void)state;
+	fc_grid *g;
+	fc_flow *f;
+	blocked_channel(FC_PSOLVER_AUTO, 1, &g, &f);
+	unsigned char *fb;
+	FC_ASSERT_OK(fc_flow_face_mask(f, 0, &fb));
+	for (int k = 0; k < 6; k++)
+		fb[FC_IDX(g, 5, 1, k)] = 1;
+	for (int c = 0; c < 3; c++) {
+		const long stc = c == 0 ? 1 : c == 1 ? g->sx : (long)g->sx * g->sy;
+		int lo[3], hi[3];
+		fc_flow_unknowns(f, (fc_grid_loc)c, lo, hi);
+		FC_ASSERT_OK(fc_flow_lineseg_build(f, c, lo, hi));
+		const fc_lineseg *sg = &f->seg[c];
+		assert_true(sg->valid);
+		double *x0, *x1;
+		FC_ASSERT_OK(fc_grid_alloc(g, &x0));
+		FC_ASSERT_OK(fc_grid_alloc(g, &x1));
+		unsigned seed = 7 + c;
+		long open = 0;
+		for (size_t q = 0; q < g->ntot; q++) {
+			seed = seed * 1103515245u + 12345u;
+			x0[q] = (double)(seed >> 8) / 16777216.0;
+			f->ap[q] = 4;
+			f->b[q] = x0[q] - 0.5;
+			for (int n = 0; n < 6; n++)
+				f->an[n][q] = 0.1 + 0.05 * n + 0.3 * x0[q];
+		}
+		for (int k = lo[2]; k < hi[2]; k++)
+			for (int j = lo[1]; j < hi[1]; j++)
+				for (int i = lo[0]; i < hi[0]; i++) {
+					long P = (long)FC_IDX_RAW(g, i, j, k);
+					int bl = f->solid[P] || f->solid[P - stc] ||
+					         (f->fblock[c] && f->fblock[c][P]);
+					open += !bl;
+					if (!bl)
+						continue;
+					f->ap[P] = 1;
+					f->b[P] = x0[P] = 0;
+					for (int n = 0; n < 6; n++)
+						f->an[n][P] = 0;
+				}
+		assert_int_equal(sg->cells, open);
+		assert_true(open < (long)(hi[0] - lo[0]) * (hi[1] - lo[1]) *
+		                           (hi[2] - lo[2]));
+		memcpy(x1, x0, g->ntot * sizeof *x1);
+		FC_ASSERT_OK(fc_flow_line_sweeps(f, (fc_grid_loc)c, x0, lo, hi, 3));
+		FC_ASSERT_OK(fc_flow_line_sweeps_runs(f, (fc_grid_loc)c, x1, lo, hi,
+		                                      3, sg));
+		assert_memory_equal(x0, x1, g->ntot * sizeof *x0);
+		fc_grid_free(&x0);
+		fc_grid_free(&x1);
+	}
+	unsigned char *solid;
+	FC_ASSERT_OK(fc_flow_solid_mask(f, &solid));
+	for (int c = 0; c < 3; c++)
+		assert_false(f->seg[c].valid);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 /* The projection of a flow stopped after a few iterations (its last
  * pressure solve left a few per cent of the mass error): every fluid
  * cell conserves mass to round-off afterwards, the inflow and the
@@ -783,6 +850,7 @@ int main(void)
 		cmocka_unit_test(test_scalar),
 		cmocka_unit_test(test_scalar_multigrid),
 		cmocka_unit_test(test_solid_and_hooks),
+		cmocka_unit_test(test_line_runs),
 		cmocka_unit_test(test_project),
 		cmocka_unit_test(test_face_mask),
 		cmocka_unit_test(test_visc_transpose),
