@@ -174,7 +174,8 @@ line_kernel(const line_k *K, const fc_flow_scheme scheme, const int use_gam,
 static inline __attribute__((always_inline)) void
 assemble_line(fc_flow *f, const fc_eqgeo *e, const double *phi_,
               const double *gam_, double gconst, const fc_flow_scheme scheme,
-              const int use_gam, const int lo[3], const int hi[3], long L)
+              const int use_gam, const int lo[3], const int hi[3], long L,
+              const fc_lineseg *seg)
 {
 	const fc_grid *g = f->g;
 	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
@@ -273,9 +274,17 @@ assemble_line(fc_flow *f, const fc_eqgeo *e, const double *phi_,
 		K.rmzh = rmzh;
 		K.kA0 = kA0;
 		K.kA1 = kA1;
-		line_kernel(&K, scheme, use_gam, phi, gam, u0, u1, u2, pp, ap, bb, a0, a1,
-		            a2, a3, a4, a5, gx1, gx2, gy1, gy2, gz1, gz2, W0, idx, lpx,
-		            rpx, lmx, rmx);
+		const long nrun = seg ? seg->off[L + 1] - seg->off[L] : 1;
+		for (long r = 0; r < nrun; r++) {
+			if (seg) {
+				const int *rr = seg->run + 2 * (seg->off[L] + r);
+				K.i0 = i0 + rr[0];
+				K.i1 = i0 + rr[1];
+			}
+			line_kernel(&K, scheme, use_gam, phi, gam, u0, u1, u2, pp, ap,
+			            bb, a0, a1, a2, a3, a4, a5, gx1, gx2, gy1, gy2, gz1,
+			            gz2, W0, idx, lpx, rpx, lmx, rmx);
+		}
 	}
 }
 
@@ -284,13 +293,13 @@ assemble_line(fc_flow *f, const fc_eqgeo *e, const double *phi_,
 #define FC_ASM(name, scheme, gam_on)                                            \
 	static void name(fc_flow *f, const fc_eqgeo *e, const double *phi,     \
 	                 const double *gam, double gconst, const int lo[3],    \
-	                 const int hi[3])                                      \
+	                 const int hi[3], const fc_lineseg *seg)               \
 	{                                                                      \
 		const long nlines = (long)(hi[1] - lo[1]) * (hi[2] - lo[2]);   \
 		_Pragma("omp parallel for schedule(static) if (nlines * (hi[0] - lo[0]) > f->omp_min / 2)") \
 		for (long L = 0; L < nlines; L++)                              \
 			assemble_line(f, e, phi, gam, gconst, scheme, gam_on,  \
-			              lo, hi, L);                              \
+			              lo, hi, L, seg);                         \
 	}
 FC_ASM(asm_up_c, FC_SCHEME_UPWIND, 0)
 FC_ASM(asm_up_v, FC_SCHEME_UPWIND, 1)
@@ -307,12 +316,14 @@ FC_ASM(asm_ll_v, FC_SCHEME_LIMITED_LINEAR, 1)
 #undef FC_ASM
 
 typedef void (*asm_fn)(fc_flow *, const fc_eqgeo *, const double *,
-                       const double *, double, const int *, const int *);
+                       const double *, double, const int *, const int *,
+                       const fc_lineseg *);
 
 void fc_flow_assemble_transport(fc_flow *f, const fc_eqgeo *e,
                                 const double *phi, const double *gamma,
                                 double gconst, fc_flow_scheme scheme,
-                                const int lo[3], const int hi[3])
+                                const int lo[3], const int hi[3],
+                                const fc_lineseg *seg)
 {
 	static const asm_fn tab[6][2] = {
 		{asm_up_c, asm_up_v}, {asm_ce_c, asm_ce_v}, {asm_mm_c, asm_mm_v},
@@ -320,7 +331,7 @@ void fc_flow_assemble_transport(fc_flow *f, const fc_eqgeo *e,
 	int s = (int)scheme;
 	if (s < 0 || s > 5)
 		s = 5;
-	tab[s][gamma != NULL](f, e, phi, gamma, gconst, lo, hi);
+	tab[s][gamma != NULL](f, e, phi, gamma, gconst, lo, hi, seg);
 }
 
 /* ------------------------------------------------------------------ boundary folds */
@@ -568,7 +579,9 @@ void fc_flow_fold_scalar(fc_flow *f, const fc_flow_scalar_opts *o,
 
 /* ------------------------------------------------------------------ variable viscosity */
 
-void fc_flow_visc_transpose(fc_flow *f, int c, const int lo[3], const int hi[3])
+/* The explicit stress of node P = (i, j, k) of component c. */
+static inline double visc_row(const fc_flow *f, int c, long P, int i, int j,
+                              int k)
 {
 	const fc_grid *g = f->g;
 	const fc_eqgeo *e = &f->geo[c];
@@ -576,42 +589,53 @@ void fc_flow_visc_transpose(fc_flow *f, int c, const int lo[3], const int hi[3])
 	const double *mu = f->mu;
 	const long sc = st[c];
 	const double *uc = f->u[c];
+	const int id[3] = {i, j, k};
+	double s = 0;
+	for (int a = 0; a < 3; a++) {
+		double A = a == 0 ? e->W[1][j] * e->W[2][k] :
+		           a == 1 ? e->W[0][i] * e->W[2][k] :
+		                    e->W[0][i] * e->W[1][j];
+		double lo_, hi_;
+		if (a == c) {
+			/* faces at the centres of cells i-1 and i */
+			int ic = id[c];
+			lo_ = mu[P - sc] * (uc[P] - uc[P - sc]) / g->dx[c][ic - 1];
+			hi_ = mu[P] * (uc[P + sc] - uc[P]) / g->dx[c][ic];
+		} else {
+			/* edges: d u_a / d x_c across face i_c */
+			const double *ua = f->u[a];
+			const long *o = e->gofs[a];
+			long sa = st[a];
+			double dxc = g->dxc[c][id[c]];
+			double ml = 0.25 * ((mu[P + o[0]] + mu[P + o[1]]) +
+			                    (mu[P + o[2]] + mu[P + o[3]]));
+			double mh = 0.25 * ((mu[P + sa + o[0]] + mu[P + sa + o[1]]) +
+			                    (mu[P + sa + o[2]] + mu[P + sa + o[3]]));
+			lo_ = ml * (ua[P] - ua[P - sc]) / dxc;
+			hi_ = mh * (ua[P + sa] - ua[P + sa - sc]) / dxc;
+		}
+		s += (hi_ - lo_) * A;
+	}
+	return s;
+}
+
+void fc_flow_visc_transpose(fc_flow *f, int c, const int lo[3], const int hi[3],
+                            const fc_lineseg *seg)
+{
+	const fc_grid *g = f->g;
 	const int nj = hi[1] - lo[1], nk = hi[2] - lo[2];
 	const long nlines = (long)nj * nk;
 #pragma omp parallel for schedule(static) if (nlines * (hi[0] - lo[0]) > f->omp_min)
 	for (long L = 0; L < nlines; L++) {
 		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
-		for (int i = lo[0]; i < hi[0]; i++) {
-			long P = (long)FC_IDX_RAW(g, i, j, k);
-			int id[3] = {i, j, k};
-			double s = 0;
-			for (int a = 0; a < 3; a++) {
-				double A = a == 0 ? e->W[1][j] * e->W[2][k] :
-				           a == 1 ? e->W[0][i] * e->W[2][k] :
-				                    e->W[0][i] * e->W[1][j];
-				double lo_, hi_;
-				if (a == c) {
-					/* faces at the centres of cells i-1 and i */
-					int ic = id[c];
-					lo_ = mu[P - sc] * (uc[P] - uc[P - sc]) /
-					      g->dx[c][ic - 1];
-					hi_ = mu[P] * (uc[P + sc] - uc[P]) / g->dx[c][ic];
-				} else {
-					/* edges: d u_a / d x_c across face i_c */
-					const double *ua = f->u[a];
-					const long *o = e->gofs[a];
-					long sa = st[a];
-					double dxc = g->dxc[c][id[c]];
-					double ml = 0.25 * ((mu[P + o[0]] + mu[P + o[1]]) +
-					                    (mu[P + o[2]] + mu[P + o[3]]));
-					double mh = 0.25 * ((mu[P + sa + o[0]] + mu[P + sa + o[1]]) +
-					                    (mu[P + sa + o[2]] + mu[P + sa + o[3]]));
-					lo_ = ml * (ua[P] - ua[P - sc]) / dxc;
-					hi_ = mh * (ua[P + sa] - ua[P + sa - sc]) / dxc;
-				}
-				s += (hi_ - lo_) * A;
+		const int whole[2] = {0, hi[0] - lo[0]};
+		const int *run = seg ? seg->run + 2 * seg->off[L] : whole;
+		const long nrun = seg ? seg->off[L + 1] - seg->off[L] : 1;
+		for (long r = 0; r < nrun; r++)
+			for (int i = lo[0] + run[2 * r]; i < lo[0] + run[2 * r + 1];
+			     i++) {
+				long P = (long)FC_IDX_RAW(g, i, j, k);
+				f->b[P] += visc_row(f, c, P, i, j, k);
 			}
-			f->b[P] += s;
-		}
 	}
 }

@@ -161,11 +161,13 @@ void fc_eqgeo_free(fc_eqgeo *e);
 /* Assemble the transport equation of `phi` on control volumes `e` into
  * f->ap, an, b over the box [lo, hi): upwind + deferred correction with
  * `scheme`, diffusivity `gamma` (cell field) or the constant `gconst`
- * when gamma is NULL, convecting velocities f->u. */
+ * when gamma is NULL, convecting velocities f->u. With `seg`, the rows
+ * of its runs only (the others keep what they had). */
 void fc_flow_assemble_transport(fc_flow *f, const fc_eqgeo *e,
                                 const double *phi, const double *gamma,
                                 double gconst, fc_flow_scheme scheme,
-                                const int lo[3], const int hi[3]);
+                                const int lo[3], const int hi[3],
+                                const fc_lineseg *seg);
 
 /* Fold the boundary conditions of momentum component c into the system. */
 void fc_flow_fold_momentum(fc_flow *f, int c, const int lo[3],
@@ -175,7 +177,7 @@ void fc_flow_fold_momentum(fc_flow *f, int c, const int lo[3],
  * div(mu (grad u)^T) for component c, added to b (only needed when mu is
  * not uniform: for constant mu it is mu grad(div u), zero). */
 void fc_flow_visc_transpose(fc_flow *f, int c, const int lo[3],
-                            const int hi[3]);
+                            const int hi[3], const fc_lineseg *seg);
 
 /* Fold the boundary conditions of a cell scalar into the system. */
 void fc_flow_fold_scalar(fc_flow *f, const fc_flow_scalar_opts *o,

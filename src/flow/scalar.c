@@ -65,7 +65,7 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 	int lo[3] = {0, 0, 0}, hi[3] = {g->n[0], g->n[1], g->n[2]};
 	FC_TRY(fill_scalar(f, o, phi));
 	fc_flow_assemble_transport(f, &f->geo[3], phi, o->gamma_field,
-	                           o->gamma, o->scheme, lo, hi);
+	                           o->gamma, o->scheme, lo, hi, NULL);
 	fc_flow_fold_scalar(f, o, phi, lo, hi);
 	if (o->bounded) {
 		/* boundedness on a flow whose fluxes do not balance yet: a cell

@@ -21,24 +21,43 @@ static inline int blocked_face(const fc_flow *f, int c, long P, long stc)
 	       (f->fblock[c] && f->fblock[c][P]);
 }
 
-/* Blocked faces: u = 0, no velocity correction. */
-static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3])
+/* Blocked face P of component c: u = 0, no velocity correction. */
+static inline void block_row(fc_flow *f, int c, long P)
+{
+	f->ap[P] = 1;
+	f->b[P] = 0;
+	for (int q = 0; q < 6; q++)
+		f->an[q][P] = 0;
+	f->D[c][P] = 0;
+	f->us[c][P] = 0;
+}
+
+/* The blocked faces of component c over [lo, hi); with seg (its runs
+ * over the same box), the faces between its runs. */
+static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3],
+                       const fc_lineseg *seg)
 {
 	const fc_grid *g = f->g;
 	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
-	for (int k = lo[2]; k < hi[2]; k++)
-		for (int j = lo[1]; j < hi[1]; j++)
-			for (int i = lo[0]; i < hi[0]; i++) {
-				long P = (long)FC_IDX_RAW(g, i, j, k);
-				if (!blocked_face(f, c, P, st[c]))
-					continue;
-				f->ap[P] = 1;
-				f->b[P] = 0;
-				for (int q = 0; q < 6; q++)
-					f->an[q][P] = 0;
-				f->D[c][P] = 0;
-				f->us[c][P] = 0;
-			}
+	const int ni = hi[0] - lo[0], nj = hi[1] - lo[1], nk = hi[2] - lo[2];
+	for (long L = 0; L < (long)nj * nk; L++) {
+		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
+		long base = (long)FC_IDX_RAW(g, lo[0], j, k);
+		if (!seg) {
+			for (int i = 0; i < ni; i++)
+				if (blocked_face(f, c, base + i, st[c]))
+					block_row(f, c, base + i);
+			continue;
+		}
+		int i = 0;
+		for (long r = seg->off[L]; r <= seg->off[L + 1]; r++) {
+			int end = r < seg->off[L + 1] ? seg->run[2 * r] : ni;
+			for (; i < end; i++)
+				block_row(f, c, base + i);
+			if (r < seg->off[L + 1])
+				i = seg->run[2 * r + 1];
+		}
+	}
 }
 
 void fc_flow_lineseg_free(fc_flow *f)
@@ -118,7 +137,7 @@ fc_status fc_flow_uniform_D(fc_flow *f)
 				for (int i = lo[0]; i < hi[0]; i++)
 					f->D[c][FC_IDX_RAW(g, i, j, k)] = 1.0;
 		if (f->solid || f->fblock[c])
-			apply_mask(f, c, lo, hi);
+			apply_mask(f, c, lo, hi, NULL);
 		if (g->nranks > 1)
 			FC_TRY(fc_grid_halo(g, (fc_grid_loc)c, f->D[c]));
 	}
@@ -140,13 +159,20 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 		fc_flow_unknowns(f, (fc_grid_loc)c, lo, hi);
 		double n = cells_owned(lo, hi);
 		double ta = fc_time_now();
+		/* the open faces' runs: the assembly and the sweeps skip the
+		 * blocked faces, whose rows apply_mask sets */
+		const fc_lineseg *seg = NULL;
+		if (f->solid || f->fblock[c]) {
+			FC_TRY(fc_flow_lineseg_build(f, c, lo, hi));
+			seg = &f->seg[c];
+		}
 		copy_field(g, f->us[c], f->u[c], f->omp_min);
 		fc_flow_assemble_transport(f, &f->geo[c], f->u[c],
 		                           f->mu_uniform ? NULL : f->mu, f->o.mu,
-		                           f->o.scheme, lo, hi);
+		                           f->o.scheme, lo, hi, seg);
 		fc_flow_fold_momentum(f, c, lo, hi);
 		if (!f->mu_uniform)
-			fc_flow_visc_transpose(f, c, lo, hi);
+			fc_flow_visc_transpose(f, c, lo, hi, seg);
 		for (int k = 0; k < f->nhooks; k++) {
 			if (!f->hooks[k].momentum)
 				continue;
@@ -165,18 +191,13 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 		}
 		/* blocked faces first too, so that their rows (u = 0 whatever
 		 * the assembly gave) add nothing to the residual */
-		if (f->solid || f->fblock[c])
-			apply_mask(f, c, lo, hi);
+		if (seg)
+			apply_mask(f, c, lo, hi, seg);
 		FC_TRY(fc_flow_relax(f, c, f->u[c], f->o.relax_u, f->uref, lo,
 		                     hi, &it->res[c]));
-		if (f->solid || f->fblock[c])
-			apply_mask(f, c, lo, hi);
+		if (seg)
+			apply_mask(f, c, lo, hi, seg);
 		double tb = fc_time_now();
-		const fc_lineseg *seg = NULL;
-		if (f->solid || f->fblock[c]) {
-			FC_TRY(fc_flow_lineseg_build(f, c, lo, hi));
-			seg = &f->seg[c];
-		}
 		FC_TRY(fc_flow_line_sweeps_runs(f, (fc_grid_loc)c, f->us[c], lo, hi,
 		                                f->o.momentum_sweeps, seg));
 		if (g->nranks > 1)

@@ -963,20 +963,9 @@ static fc_status momentum_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 	int c = eq->var;
 	if (c < 0 || c > 2)
 		return FC_OK;
-	/* blocked nodes: u = 0 as a proper row, so that they add nothing to
-	 * the residual (the flow blocks them after relaxation) */
+	/* the blocked nodes are the flow's masks (fc_ib_attach): the flow
+	 * makes their rows u = 0 after the hooks, before relaxation */
 	const fc_grid *g = ib->g;
-	for (int k = eq->lo[2]; k < eq->hi[2]; k++)
-		for (int j = eq->lo[1]; j < eq->hi[1]; j++)
-			for (int i = eq->lo[0]; i < eq->hi[0]; i++) {
-				long P = (long)FC_IDX_RAW(g, i, j, k);
-				if (!is_blocked_face(ib, c, P))
-					continue;
-				eq->ap[P] = 1;
-				eq->b[P] = 0;
-				for (int q = 0; q < 6; q++)
-					eq->an[q][P] = 0;
-			}
 	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
 	const double *uf[3] = {fc_flow_get(f, FC_FLOW_U), fc_flow_get(f, FC_FLOW_V),
 	                       fc_flow_get(f, FC_FLOW_W)};

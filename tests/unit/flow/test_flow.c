@@ -638,7 +638,7 @@ static void test_visc_transpose(void **state)
 			}
 	fc_grid_fill(g, f->b, 0);
 	int lo[3] = {1, 1, 1}, hi[3] = {7, 8, 5};
-	fc_flow_visc_transpose(f, 1, lo, hi);
+	fc_flow_visc_transpose(f, 1, lo, hi, NULL);
 	for (int k = 1; k < 5; k++)
 		for (int j = 1; j < 8; j++)
 			for (int i = 1; i < 7; i++) {
@@ -646,7 +646,7 @@ static void test_visc_transpose(void **state)
 				FC_ASSERT_CLOSE(f->b[FC_IDX(g, i, j, k)], V, 1e-12, 1e-15);
 			}
 	fc_grid_fill(g, f->b, 0);
-	fc_flow_visc_transpose(f, 0, lo, hi);
+	fc_flow_visc_transpose(f, 0, lo, hi, NULL);
 	for (int i = 1; i < 7; i++)
 		FC_ASSERT_CLOSE(f->b[FC_IDX(g, i, 3, 3)], 0, 0, 1e-14);
 	fc_flow_destroy(&f);
