@@ -425,7 +425,7 @@ static inline int node_blocked(const fc_flow *f, int c, long Q, long stc)
 
 fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
                         double scale, const int lo[3], const int hi[3],
-                        double *res)
+                        const fc_lineseg *seg, double *res)
 {
 	const fc_grid *g = f->g;
 	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
@@ -465,8 +465,27 @@ fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
 		double Aj = 0;
 		if (e)
 			Aj = c == 0 ? e->W[1][j] * e->W[2][k] : 0;
+		/* with seg: the rows between its runs are u = 0 identity rows
+		 * (ap 1, no neighbours, b 0; the flow's masks, set again after
+		 * relaxation): only their share of the norms is computed, with
+		 * the same arithmetic as the general row below */
+		long r = seg ? seg->off[L] : 0;
+		const long rend = seg ? seg->off[L + 1] : 0;
 		for (int i = lo[0]; i < hi[0]; i++) {
 			long P = (long)FC_IDX_RAW(g, i, j, k);
+			if (seg) {
+				if (r < rend && i - lo[0] >= seg->run[2 * r + 1])
+					r++;
+				if (r == rend || i - lo[0] < seg->run[2 * r]) {
+					double a1 = ia + pt;
+					double b1 = 0.0 + (a1 - 1.0) * x[P];
+					double Axv = a1 * x[P] - 0.0;
+					sr += fabs(b1 - Axv);
+					sn += fabs(Axv - a1 * xbar) + fabs(b1 - a1 * xbar) +
+					      floor_ * a1;
+					continue;
+				}
+			}
 			double snb = an[0][P] + an[1][P] + an[2][P] + an[3][P] +
 			             an[4][P] + an[5][P];
 			double ax = an[0][P] * x[P - 1] + an[1][P] * x[P + 1] +

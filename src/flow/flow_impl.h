@@ -187,11 +187,13 @@ void fc_flow_fold_scalar(fc_flow *f, const fc_flow_scalar_opts *o,
  * residual at x; for momentum (c >= 0) also the SIMPLE(C) coefficients
  * D[c]. `scale` is the magnitude of the variable in the whole problem: the
  * normalisation never falls below 1e-6 sum(a_P) scale, so that a component
- * that is zero up to round-off does not show a residual of order 1. */
+ * that is zero up to round-off does not show a residual of order 1. With
+ * `seg` (momentum), the rows between its runs must be u = 0 identity rows
+ * and are left as they are. */
 #define FC_RES_FLOOR 1e-6
 fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
                         double scale, const int lo[3], const int hi[3],
-                        double *res);
+                        const fc_lineseg *seg, double *res);
 
 /* D = 1 on the open unknown faces, 0 elsewhere (solve.c): the weights of a
  * projection before any iteration */

@@ -194,7 +194,7 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 		if (seg)
 			apply_mask(f, c, lo, hi, seg);
 		FC_TRY(fc_flow_relax(f, c, f->u[c], f->o.relax_u, f->uref, lo,
-		                     hi, &it->res[c]));
+		                     hi, seg, &it->res[c]));
 		if (seg)
 			apply_mask(f, c, lo, hi, seg);
 		double tb = fc_time_now();

@@ -198,6 +198,14 @@ static long clip(const fc_turb *t, double *v, double floor_)
 	return fc_grid_sum_long(g, n);
 }
 
+/* tanh(x) for x >= 0, without the call where it is 1 to the last bit
+ * (x >= 22, where the C library's tanh returns 1 too): the blending
+ * functions near walls. */
+static inline double tanh_sat(double x)
+{
+	return x >= 22 ? 1.0 : tanh(x);
+}
+
 /* The eddy viscosity limit: mu_t <= this times mu. */
 #define FC_TURB_MUT_MAX 1e5
 
@@ -253,7 +261,7 @@ fc_status fc_turb_update(fc_turb *t)
 				double cdp = fmax(cd, 1e-10);
 				double a1 = fmax(sqrt(kk) / (bs * w * y), 500 * nu / (y * y * w));
 				a1 = fmin(a1, 4 * rho * SST_SW2 * kk / (cdp * y * y));
-				t->f1[P] = tanh(a1 * a1 * a1 * a1);
+				t->f1[P] = tanh_sat(a1 * a1 * a1 * a1);
 			}
 
 	/* production with its limiter, from the eddy viscosity in use */
@@ -385,7 +393,7 @@ fc_status fc_turb_update(fc_turb *t)
 					double kk = t->k[P], w = t->om[P], y = t->wd[P];
 					double a2 = fmax(2 * sqrt(kk) / (bs * w * y),
 					                 500 * nu / (y * y * w));
-					double F2 = tanh(a2 * a2);
+					double F2 = tanh_sat(a2 * a2);
 					mt = rho * SST_A1 * kk /
 					     fmax(SST_A1 * w, sqrt(t->s2[P]) * F2);
 					if (!(mt >= 0))

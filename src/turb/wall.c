@@ -7,9 +7,15 @@
 /* Spalding's law, y+ as a function of u+ (kappa 0.41, B 5.2), and its
  * derivative. */
 #define FC_WALL_B 5.5
-static double spalding_yp(double up, double *dyp)
+/* exp(-kappa B), computed by the caller once per solve */
+static double spalding_e(void)
 {
-	const double k = FC_TURB_KAPPA, E = exp(-k * FC_WALL_B);
+	return exp(-FC_TURB_KAPPA * FC_WALL_B);
+}
+
+static double spalding_yp(double up, double E, double *dyp)
+{
+	const double k = FC_TURB_KAPPA;
 	double x = k * up;
 	double ex = exp(x);
 	if (dyp)
@@ -24,8 +30,9 @@ double fc_wall_uplus(double yp)
 	/* y+(u+) is increasing and convex with y+ >= u+: Newton from the
 	 * smaller of the viscous and log-law values converges monotonically */
 	double up = fmin(yp, log(fmax(yp, 1.0)) / FC_TURB_KAPPA + FC_WALL_B);
+	const double E = spalding_e();
 	for (int it = 0; it < 100; it++) {
-		double d, r = spalding_yp(up, &d) - yp;
+		double d, r = spalding_yp(up, E, &d) - yp;
 		double du = r / d;
 		up -= du;
 		if (up < 0)
@@ -41,7 +48,7 @@ double fc_wall_uplus(double yp)
 double fc_wall_duplus_at(double up)
 {
 	double d;
-	spalding_yp(up, &d);
+	spalding_yp(up, spalding_e(), &d);
 	return 1.0 / d;
 }
 
@@ -78,8 +85,9 @@ double fc_wall_utau(double y, double U, double nu)
 	double up = fmin(sqrt(Re), log(fmax(Re, 1.0)) / FC_TURB_KAPPA + FC_WALL_B);
 	if (!(up > 0))
 		return 0.0;
+	const double E = spalding_e();
 	for (int it = 0; it < 200; it++) {
-		double d, yp = spalding_yp(up, &d);
+		double d, yp = spalding_yp(up, E, &d);
 		double r = up * yp - Re, dr = yp + up * d;
 		double du = r / dr;
 		up -= du;
