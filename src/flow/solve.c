@@ -189,14 +189,13 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 			eq.x = f->u[c];
 			FC_TRY(f->hooks[k].momentum(f->hooks[k].user, f, &eq));
 		}
-		/* blocked faces first too, so that their rows (u = 0 whatever
-		 * the assembly gave) add nothing to the residual */
+		/* the blocked faces' rows (u = 0 whatever the assembly and the
+		 * hooks gave), which add nothing to the residual and which the
+		 * relaxation over the runs leaves as they are */
 		if (seg)
 			apply_mask(f, c, lo, hi, seg);
 		FC_TRY(fc_flow_relax(f, c, f->u[c], f->o.relax_u, f->uref, lo,
 		                     hi, seg, &it->res[c]));
-		if (seg)
-			apply_mask(f, c, lo, hi, seg);
 		double tb = fc_time_now();
 		FC_TRY(fc_flow_line_sweeps_runs(f, (fc_grid_loc)c, f->us[c], lo, hi,
 		                                f->o.momentum_sweeps, seg));
