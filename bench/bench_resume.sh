@@ -44,7 +44,7 @@ for bin in "$@"; do
 	   "$state/residuals.tsv" "$d/cfd/$run/"
 	launch=""
 	[ "$np" -gt 1 ] && launch="mpirun -np $np"
-	$launch "$bin" -q run "$case" --out "$d" --set study.rates="$rate" \
+	$launch "$bin" run "$case" --out "$d" --set study.rates="$rate" \
 		--set study.geometries="$geom" --set flow.max_iter="$total" \
 		--set heat.max_iter=1 > "$d/out.txt" 2>&1 || true
 	grep -q "resuming at iteration $done_it" "$d/run.log" ||

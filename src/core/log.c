@@ -73,12 +73,22 @@ void fc_log_set_file(FILE *f)
 	pthread_mutex_unlock(&log_lock);
 }
 
+/* The log file keeps everything down to the informational lines whatever
+ * the terminal's level (a quiet run still leaves a complete log). */
+static int file_wants(fc_log_level level)
+{
+	fc_log_level lf = log_level > FC_LOG_INFO ? log_level : FC_LOG_INFO;
+	return level == FC_LOG_PROGRESS || level <= lf;
+}
+
 static void log_emit(fc_log_level level, const char *msg, int final)
 {
 	pthread_mutex_lock(&log_lock);
 	fc_log_sink s = log_sink ? log_sink : default_sink;
-	s(log_user, level, msg, final);
-	if (log_file && (level != FC_LOG_PROGRESS || final)) {
+	if (level <= log_level || level == FC_LOG_PROGRESS)
+		s(log_user, level, msg, final);
+	if (log_file && file_wants(level) &&
+	    (level != FC_LOG_PROGRESS || final)) {
 		fprintf(log_file, "%s\n", msg);
 		fflush(log_file);
 	}
@@ -87,7 +97,8 @@ static void log_emit(fc_log_level level, const char *msg, int final)
 
 static void log_v(fc_log_level level, const char *fmt, va_list ap)
 {
-	if (level > log_level && level != FC_LOG_PROGRESS)
+	if (level > log_level && level != FC_LOG_PROGRESS &&
+	    !(log_file && file_wants(level)))
 		return;
 	char buf[4096];
 	vsnprintf(buf, sizeof buf, fmt, ap);
@@ -104,7 +115,7 @@ void fc_log(fc_log_level level, const char *fmt, ...)
 
 void fc_warn_at(const char *file, int line, const char *fmt, ...)
 {
-	if (FC_LOG_WARN > log_level)
+	if (FC_LOG_WARN > log_level && !log_file)
 		return;
 	char body[3800], buf[4096];
 	va_list ap;

@@ -219,6 +219,36 @@ static void test_log_progress(void **state)
 	fc_log_set_sink(NULL, NULL);
 }
 
+/* A quiet terminal (warnings only) still leaves the informational lines
+ * in the log file; debug lines go to neither. */
+static void test_log_file(void **state)
+{
+	(void)state;
+	sink_rec r = {0};
+	fc_log_set_sink(rec_sink, &r);
+	FILE *fp = tmpfile();
+	assert_non_null(fp);
+	fc_log_level old = fc_log_get_level();
+	fc_log_set_level(FC_LOG_WARN);
+	fc_log_set_file(fp);
+	fc_log(FC_LOG_INFO, "for the file");
+	fc_log(FC_LOG_DEBUG, "for nobody");
+	FC_WARN("for both");
+	fc_log_set_file(NULL);
+	fc_log_set_level(old);
+	fc_log_set_sink(NULL, NULL);
+	assert_int_equal(r.n, 1);
+	assert_non_null(strstr(r.last, "for both"));
+	char buf[1024] = {0};
+	rewind(fp);
+	size_t n = fread(buf, 1, sizeof buf - 1, fp);
+	fclose(fp);
+	assert_true(n > 0);
+	assert_non_null(strstr(buf, "for the file\n"));
+	assert_non_null(strstr(buf, ": warning: for both\n"));
+	assert_null(strstr(buf, "for nobody"));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -230,6 +260,7 @@ int main(void)
 		cmocka_unit_test(test_numbers),
 		cmocka_unit_test(test_ks),
 		cmocka_unit_test(test_log_progress),
+		cmocka_unit_test(test_log_file),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
