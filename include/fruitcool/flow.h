@@ -222,9 +222,12 @@ FC_API const fc_flow_opts *fc_flow_options(const fc_flow *f);
  */
 FC_API double *fc_flow_get(fc_flow *f, fc_flow_var v);
 
-/** Refill ghosts (halo and boundary values) after fields were written,
- * and note a non-uniform viscosity. Collective. */
+/** Refill ghosts (halo and boundary values) after fields or masks were
+ * written, and note a non-uniform viscosity. Collective. */
 FC_API fc_status fc_flow_fields_changed(fc_flow *f);
+/** The same after FC_FLOW_MU alone was written (a turbulence model's
+ * every iteration): its ghosts and whether it is uniform. Collective. */
+FC_API fc_status fc_flow_viscosity_changed(fc_flow *f);
 
 /**
  * Impose a velocity profile on an inlet or wall side: `fn(user, x, vel)` is

@@ -561,7 +561,7 @@ double *fc_flow_get(fc_flow *f, fc_flow_var v)
 	}
 }
 
-fc_status fc_flow_fields_changed(fc_flow *f)
+fc_status fc_flow_viscosity_changed(fc_flow *f)
 {
 	const fc_grid *g = f->g;
 	/* a non-uniform viscosity switches on the field lookups */
@@ -580,7 +580,17 @@ fc_status fc_flow_fields_changed(fc_flow *f)
 	         "(min %g, max %g)", mn, mx);
 	f->mu_uniform = fc_close(mn, f->o.mu, 1e-15, 0) &&
 	                fc_close(mx, f->o.mu, 1e-15, 0);
-	FC_TRY(fc_flow_fill_cell(f, f->mu, 0, 0.0));
+	return fc_flow_fill_cell(f, f->mu, 0, 0.0);
+}
+
+fc_status fc_flow_fields_changed(fc_flow *f)
+{
+	const fc_grid *g = f->g;
+	FC_TRY(fc_flow_viscosity_changed(f));
+	/* the masks may have changed too: the runs between blocked faces
+	 * are found again */
+	for (int c = 0; c < 3; c++)
+		f->seg[c].valid = 0;
 	if (f->solid)
 		FC_TRY(fc_flow_fill_cell_mask(f));
 	if (f->solid || f->fblock[0] || f->fblock[1] || f->fblock[2]) {

@@ -404,6 +404,6 @@ fc_status fc_turb_update(fc_turb *t)
 				muf[P] = mu + t->mut[P];
 			}
 	FC_TRY(fill_zg(g, t->mut));
-	FC_TRY(fc_flow_fields_changed(f));
+	FC_TRY(fc_flow_viscosity_changed(f));
 	return FC_OK;
 }

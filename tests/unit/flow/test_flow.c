@@ -504,6 +504,16 @@ static void test_line_runs(void **state)
 	FC_ASSERT_OK(fc_flow_solid_mask(f, &solid));
 	for (int c = 0; c < 3; c++)
 		assert_false(f->seg[c].valid);
+	/* a mask written through a pointer kept from before: the runs go
+	 * with fc_flow_fields_changed, not with a viscosity's change */
+	int lo[3], hi[3];
+	fc_flow_unknowns(f, FC_LOC_FACE_X, lo, hi);
+	FC_ASSERT_OK(fc_flow_lineseg_build(f, 0, lo, hi));
+	FC_ASSERT_OK(fc_flow_viscosity_changed(f));
+	assert_true(f->seg[0].valid);
+	solid[FC_IDX(g, 3, 3, 3)] = 1;
+	FC_ASSERT_OK(fc_flow_fields_changed(f));
+	assert_false(f->seg[0].valid);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
 }
