@@ -466,9 +466,9 @@ fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
 		if (e)
 			Aj = c == 0 ? e->W[1][j] * e->W[2][k] : 0;
 		/* with seg: the rows between its runs are u = 0 identity rows
-		 * (ap 1, no neighbours, b 0; the flow's masks, set again after
-		 * relaxation): only their share of the norms is computed, with
-		 * the same arithmetic as the general row below */
+		 * (ap 1, no neighbours, b 0: the flow's masks, set before and
+		 * left as they are): only their share of the norms is
+		 * computed, with the same arithmetic as the general row below */
 		long r = seg ? seg->off[L] : 0;
 		const long rend = seg ? seg->off[L + 1] : 0;
 		for (int i = lo[0]; i < hi[0]; i++) {
