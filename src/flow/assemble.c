@@ -274,13 +274,12 @@ assemble_line(fc_flow *f, const fc_eqgeo *e, const double *phi_,
 		K.rmzh = rmzh;
 		K.kA0 = kA0;
 		K.kA1 = kA1;
-		const long nrun = seg ? seg->off[L + 1] - seg->off[L] : 1;
+		int whole[2];
+		const int *run;
+		const long nrun = fc_lineseg_line(seg, L, whole, i1 - i0, &run);
 		for (long r = 0; r < nrun; r++) {
-			if (seg) {
-				const int *rr = seg->run + 2 * (seg->off[L] + r);
-				K.i0 = i0 + rr[0];
-				K.i1 = i0 + rr[1];
-			}
+			K.i0 = i0 + run[2 * r];
+			K.i1 = i0 + run[2 * r + 1];
 			line_kernel(&K, scheme, use_gam, phi, gam, u0, u1, u2, pp, ap,
 			            bb, a0, a1, a2, a3, a4, a5, gx1, gx2, gy1, gy2, gz1,
 			            gz2, W0, idx, lpx, rpx, lmx, rmx);
@@ -415,14 +414,6 @@ void fc_flow_fold_momentum(fc_flow *f, int c, const int lo[3],
 
 /* ------------------------------------------------------------------ relaxation and residuals */
 
-/* Is the velocity node Q of component c fixed at zero by a mask? `stc` is
- * the stride along c. */
-static inline int node_blocked(const fc_flow *f, int c, long Q, long stc)
-{
-	return (f->solid && (f->solid[Q] || f->solid[Q - stc])) ||
-	       (f->fblock[c] && f->fblock[c][Q]);
-}
-
 fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
                         double scale, const int lo[3], const int hi[3],
                         const fc_lineseg *seg, double *res)
@@ -526,7 +517,7 @@ fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
 					const long nb[6] = {P - 1, P + 1, P - s1, P + s1,
 					                    P - s2, P + s2};
 					for (int q = 0; q < 6; q++)
-						if (node_blocked(f, c, nb[q], stc))
+						if (fc_flow_face_blocked(f, c, nb[q], stc))
 							sfree -= an[q][P];
 				}
 				double den = simplec ? fc_max(a1 - sfree, 1e-3 * a1) : a1;
@@ -647,9 +638,9 @@ void fc_flow_visc_transpose(fc_flow *f, int c, const int lo[3], const int hi[3],
 #pragma omp parallel for schedule(static) if (nlines * (hi[0] - lo[0]) > f->omp_min)
 	for (long L = 0; L < nlines; L++) {
 		int j = lo[1] + (int)(L % nj), k = lo[2] + (int)(L / nj);
-		const int whole[2] = {0, hi[0] - lo[0]};
-		const int *run = seg ? seg->run + 2 * seg->off[L] : whole;
-		const long nrun = seg ? seg->off[L + 1] - seg->off[L] : 1;
+		int whole[2];
+		const int *run;
+		const long nrun = fc_lineseg_line(seg, L, whole, hi[0] - lo[0], &run);
 		for (long r = 0; r < nrun; r++)
 			for (int i = lo[0] + run[2 * r]; i < lo[0] + run[2 * r + 1];
 			     i++) {

@@ -598,11 +598,8 @@ fc_status fc_flow_fields_changed(fc_flow *f)
 		const long st[3] = {1, g->sx, (long)g->sx * g->sy};
 		for (int c = 0; c < 3; c++) {
 			double *u = f->u[c];
-			const unsigned char *fb = f->fblock[c];
 			for (size_t q = (size_t)st[2] * 2; q + (size_t)st[2] * 2 < g->ntot; q++)
-				if ((f->solid && (f->solid[q] ||
-				                  f->solid[q - (size_t)st[c]])) ||
-				    (fb && fb[q]))
+				if (fc_flow_face_blocked(f, c, (long)q, st[c]))
 					u[q] = 0;
 		}
 	}

@@ -61,7 +61,6 @@ typedef struct fc_lineseg {
 	int lo[3], hi[3];
 	long *off;
 	int *run;
-	long cells; /* rows in the runs */
 } fc_lineseg;
 
 /* Per-phase timing and traffic. */
@@ -122,6 +121,26 @@ struct fc_flow {
  * with a fixed velocity excluded). */
 void fc_flow_unknowns(const fc_flow *f, fc_grid_loc loc, int lo[3],
                       int hi[3]);
+
+/* Is the velocity node Q of component c fixed at zero by a mask (next to
+ * a solid cell, or a blocked face)? `stc` is the stride along c. */
+static inline int fc_flow_face_blocked(const fc_flow *f, int c, long Q,
+                                       long stc)
+{
+	return (f->solid && (f->solid[Q] || f->solid[Q - stc])) ||
+	       (f->fblock[c] && f->fblock[c][Q]);
+}
+
+/* The runs of line L over [0, n) with seg, or the whole line without:
+ * returns their count and points *run at their (start, end) pairs. */
+static inline long fc_lineseg_line(const fc_lineseg *seg, long L,
+                                   int whole[2], int n, const int **run)
+{
+	whole[0] = 0;
+	whole[1] = n;
+	*run = seg ? seg->run + 2 * seg->off[L] : whole;
+	return seg ? seg->off[L + 1] - seg->off[L] : 1;
+}
 
 /* Whether the side fixes the normal velocity (all but outlets). */
 static inline int fc_bc_fixed_normal(fc_flow_bc_type t)

@@ -56,9 +56,9 @@ static void sweep_x(fc_flow *f, double *x, const int lo[3], const int hi[3],
 			int k = lo[2] + (int)(L / nj);
 			if (((j + k + par0) & 1) != colour)
 				continue;
-			const int whole[2] = {0, ni};
-			const int *run = seg ? seg->run + 2 * seg->off[L] : whole;
-			const long nrun = seg ? seg->off[L + 1] - seg->off[L] : 1;
+			int whole[2];
+			const int *run;
+			const long nrun = fc_lineseg_line(seg, L, whole, ni, &run);
 			for (long r0 = 0; r0 < nrun; r0++) {
 				/* one run [i0, i1) of the line, its ends' neighbours
 				 * fixed (the line's ghosts or blocked faces) */

@@ -14,13 +14,6 @@ static void copy_field(const fc_grid *g, double *dst, const double *src,
 		dst[q] = src[q];
 }
 
-/* Is face P of component c blocked (next to a solid cell, or marked)? */
-static inline int blocked_face(const fc_flow *f, int c, long P, long stc)
-{
-	return (f->solid && (f->solid[P] || f->solid[P - stc])) ||
-	       (f->fblock[c] && f->fblock[c][P]);
-}
-
 /* Blocked face P of component c: u = 0, no velocity correction. */
 static inline void block_row(fc_flow *f, int c, long P)
 {
@@ -45,7 +38,7 @@ static void apply_mask(fc_flow *f, int c, const int lo[3], const int hi[3],
 		long base = (long)FC_IDX_RAW(g, lo[0], j, k);
 		if (!seg) {
 			for (int i = 0; i < ni; i++)
-				if (blocked_face(f, c, base + i, st[c]))
+				if (fc_flow_face_blocked(f, c, base + i, st[c]))
 					block_row(f, c, base + i);
 			continue;
 		}
@@ -97,7 +90,7 @@ fc_status fc_flow_lineseg_build(fc_flow *f, int c, const int lo[3],
 				s->off[L] = nr;
 			int open = 0;
 			for (int i = 0; i <= ni; i++) {
-				int o = i < ni && !blocked_face(f, c, base + i, st[c]);
+				int o = i < ni && !fc_flow_face_blocked(f, c, base + i, st[c]);
 				if (o && !open && pass)
 					s->run[2 * nr] = i;
 				if (!o && open) {
@@ -114,9 +107,6 @@ fc_status fc_flow_lineseg_build(fc_flow *f, int c, const int lo[3],
 			FC_CHECK(s->run, FC_ERR_NOMEM, "flow: out of memory");
 		}
 	}
-	s->cells = 0;
-	for (long r = 0; r < s->off[nlines]; r++)
-		s->cells += s->run[2 * r + 1] - s->run[2 * r];
 	memcpy(s->lo, lo, sizeof s->lo);
 	memcpy(s->hi, hi, sizeof s->hi);
 	s->valid = 1;

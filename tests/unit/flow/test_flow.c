@@ -489,7 +489,11 @@ static void test_line_runs(void **state)
 					for (int n = 0; n < 6; n++)
 						f->an[n][P] = 0;
 				}
-		assert_int_equal(sg->cells, open);
+		long in_runs = 0;
+		for (long r = 0; r < sg->off[(long)(hi[1] - lo[1]) * (hi[2] - lo[2])];
+		     r++)
+			in_runs += sg->run[2 * r + 1] - sg->run[2 * r];
+		assert_int_equal(in_runs, open);
 		assert_true(open < (long)(hi[0] - lo[0]) * (hi[1] - lo[1]) *
 		                           (hi[2] - lo[2]));
 		memcpy(x1, x0, g->ntot * sizeof *x1);
