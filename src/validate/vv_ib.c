@@ -62,6 +62,51 @@ static double env_double(const char *name, double def)
 	return v && *v ? atof(v) : def;
 }
 
+/* Diagnostic: FC_VV_SPHERE_PROFILE=PREFIX writes PREFIX.DhN.tsv: the local Nusselt number
+ * q D / (k dT) against the angle from the front stagnation point (flow
+ * along +x), area-weighted in 5-degree bands over the triangles inside
+ * the domain (y, z >= 0 for the quarter domain), with each band's share
+ * of the heat flow. */
+static fc_status write_nu_profile(const fc_ib *ib, const fc_heat_result *hr,
+                                  fc_vec3 cen, double D, double k,
+                                  const fc_vv_sphere *sc)
+{
+	const char *path = getenv("FC_VV_SPHERE_PROFILE");
+	if (!path || !*path)
+		return FC_OK;
+	enum { NB = 36 };
+	double qa[NB] = {0}, ar[NB] = {0}, qtot = 0;
+	const fc_mesh *m = fc_ib_body_mesh(ib, 0);
+	for (int t = 0; t < m->nt; t++) {
+		const int *v = m->t + 3 * t;
+		fc_vec3 x = fc_v3_scale(fc_v3_add(fc_v3_add(m->v[v[0]], m->v[v[1]]),
+		                                  m->v[v[2]]), 1.0 / 3);
+		fc_vec3 d = fc_v3_sub(x, cen);
+		if (sc->quarter && (d.y < 0 || d.z < 0))
+			continue;
+		double c = -d.x / fc_v3_norm(d);
+		double th = acos(fmax(-1.0, fmin(1.0, c))) * 180 / FC_PI;
+		int b = (int)(th / 5);
+		if (b >= NB)
+			b = NB - 1;
+		int gt = hr->tri_start[0] + t;
+		qa[b] += hr->tri_q[gt] * hr->tri_area[gt];
+		ar[b] += hr->tri_area[gt];
+		qtot += hr->tri_q[gt] * hr->tri_area[gt];
+	}
+	char name[4096];
+	snprintf(name, sizeof name, "%s.Dh%g.tsv", path, sc->dh);
+	fc_file pf;
+	FC_TRY(fc_file_open(&pf, name, 0));
+	fprintf(pf.fp, "# Re %g D/h %g Nu %.5g\ntheta_deg\tNu_local\tshare\n",
+	        sc->re, sc->dh, sc->nu);
+	for (int b = 0; b < NB; b++)
+		fprintf(pf.fp, "%.1f\t%.6g\t%.6g\n", 5.0 * b + 2.5,
+		        ar[b] > 0 ? qa[b] / ar[b] * D / k : 0,
+		        fabs(qtot) > 0 ? qa[b] / qtot : 0);
+	return fc_file_commit(&pf);
+}
+
 fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 {
 	const double D = 1, U = 1, rho = 1;
@@ -76,13 +121,14 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	fc_heat_result *hr = NULL;
 	fc_turb *tb = NULL;
 	double a = 0.65 * D;
-	FC_TRY_GOTO(s, axis_nodes(-sc->up, sc->down, c[0], a, h, sc->growth,
+	/* the grid is that of the unshifted sphere: the shift `off` moves the
+	 * sphere relative to the cells (the uniform part stays centred on the
+	 * origin, half a shift less of margin on one side) */
+	FC_TRY_GOTO(s, axis_nodes(-sc->up, sc->down, 0, a, h, sc->growth,
 	                          &nodes[0], &n[0]), done);
 	for (int q = 1; q < 3; q++)
-		FC_TRY_GOTO(s, axis_nodes(sc->quarter ? 0 : -sc->side, sc->side,
-		                          sc->quarter ? 0 : c[q],
-		                          sc->quarter ? a : a, h, sc->growth,
-		                          &nodes[q], &n[q]), done);
+		FC_TRY_GOTO(s, axis_nodes(sc->quarter ? 0 : -sc->side, sc->side, 0,
+		                          a, h, sc->growth, &nodes[q], &n[q]), done);
 	fc_grid_opts go;
 	fc_grid_opts_default(&go);
 	for (int q = 0; q < 3; q++) {
@@ -186,6 +232,7 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	}
 	FC_TRY_GOTO(s, fc_heat_solve(f, ib, &ho, &hr), done);
 	sc->nu = hr->heat.fruit / (qarea * FC_PI * D * D * 1.0) * D / ho.k;
+	FC_TRY_GOTO(s, write_nu_profile(ib, hr, cen, D, ho.k, sc), done);
 	sc->imb = hr->heat.imbalance;
 	sc->wall_s = fc_time_now() - t0;
 	if (sc->after)
@@ -526,7 +573,9 @@ fc_status fc_vv_ib_lewis(fc_vv_report *r, const fc_vv_opts *o)
 fc_status fc_vv_ib_sphere_offset(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
-	double dh = env_double("FC_VV_OFFSET_DH", 10);
+	/* D/h 15: at D/h 10 a true half-cell shift moves Nu by 2.9 % (see
+	 * docs/validation.md) */
+	double dh = env_double("FC_VV_OFFSET_DH", 15);
 	const double shifts[3][3] = {{0, 0, 0}, {0.5, 0, 0}, {0.23, 0.41, 0.17}};
 	double cd[3], nu[3];
 	for (int q = 0; q < 3; q++) {
@@ -619,6 +668,7 @@ static fc_status sphere_turbulent(fc_vv_report *r, const double dh[2])
 		c.wall_ib = (int)env_double("FC_VV_TURB_WALL_IB", 1);
 		c.ti = env_double("FC_VV_TURB_TI", 0.05);
 		c.tl = env_double("FC_VV_TURB_LEN", 0.1);
+		c.off[0] = env_double("FC_VV_TURB_OFFX", 0);
 		FC_TRY(fc_vv_sphere_run(&c));
 		nu[q] = c.nu;
 		yp[q] = c.yplus;
