@@ -67,7 +67,8 @@ static double env_double(const char *name, double def)
  * along +x), area-weighted in 5-degree bands over the triangles inside
  * the domain (y, z >= 0 for the quarter domain), with each band's share
  * of the heat flow. */
-static fc_status write_nu_profile(const fc_ib *ib, const fc_heat_result *hr,
+static fc_status write_nu_profile(const fc_ib *ib, const fc_grid *g,
+                                  const fc_heat_result *hr,
                                   fc_vec3 cen, double D, double k,
                                   const fc_vv_sphere *sc)
 {
@@ -104,6 +105,35 @@ static fc_status write_nu_profile(const fc_ib *ib, const fc_heat_result *hr,
 		fprintf(pf.fp, "%.1f\t%.6g\t%.6g\n", 5.0 * b + 2.5,
 		        ar[b] > 0 ? qa[b] / ar[b] * D / k : 0,
 		        fabs(qtot) > 0 ? qa[b] / qtot : 0);
+	/* the cut links by their wall fraction theta: share of the links, share
+	 * of the laminar link flux k A (T_w - T_P) / (theta L), mean T_w - T_P */
+	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
+	double cnt[10] = {0}, fl[10] = {0}, dt[10] = {0}, nall = 0, fall = 0;
+	int nl;
+	const fc_ib_link *l = fc_ib_scalar_links(ib, &nl);
+	for (int q = 0; q < nl; q++) {
+		long P = l[q].P;
+		int id[3] = {(int)(P % st[1]) - FC_NG, (int)((P % st[2]) / st[1]) - FC_NG,
+		             (int)(P / st[2]) - FC_NG};
+		int a = l[q].axis;
+		double L = g->dxc[a][id[a] + (l[q].side ? 1 : 0)];
+		double A = g->dx[(a + 1) % 3][id[(a + 1) % 3]] *
+		           g->dx[(a + 2) % 3][id[(a + 2) % 3]];
+		double d = 1.0 - hr->T[P];
+		double fq = k * A * d / (l[q].theta * L);
+		int b = (int)(l[q].theta * 10);
+		b = b > 9 ? 9 : b;
+		cnt[b] += 1;
+		fl[b] += fq;
+		dt[b] += d;
+		nall += 1;
+		fall += fq;
+	}
+	fprintf(pf.fp, "# theta_bin\tlink_share\tflux_share\tmean_dT\n");
+	for (int b = 0; b < 10; b++)
+		fprintf(pf.fp, "# %.2f\t%.4f\t%.4f\t%.4f\n", 0.1 * b + 0.05,
+		        nall > 0 ? cnt[b] / nall : 0, fall > 0 ? fl[b] / fall : 0,
+		        cnt[b] > 0 ? dt[b] / cnt[b] : 0);
 	return fc_file_commit(&pf);
 }
 
@@ -162,6 +192,7 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	fc_ib_opts io;
 	fc_ib_opts_default(&io);
 	io.sharp = sc->sharp;
+	io.theta_min = env_double("FC_VV_THETA_MIN", io.theta_min);
 	io.allow_outside = sc->quarter;
 	FC_TRY_GOTO(s, fc_ib_create_spheres(g, NULL, 1, &cen, &rad, &io, &ib),
 	            done);
@@ -232,7 +263,7 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	}
 	FC_TRY_GOTO(s, fc_heat_solve(f, ib, &ho, &hr), done);
 	sc->nu = hr->heat.fruit / (qarea * FC_PI * D * D * 1.0) * D / ho.k;
-	FC_TRY_GOTO(s, write_nu_profile(ib, hr, cen, D, ho.k, sc), done);
+	FC_TRY_GOTO(s, write_nu_profile(ib, g, hr, cen, D, ho.k, sc), done);
 	sc->imb = hr->heat.imbalance;
 	sc->wall_s = fc_time_now() - t0;
 	if (sc->after)
