@@ -132,6 +132,8 @@ typedef struct fc_flow_opts {
 	double relax_u;          /**< momentum under-relaxation, (0, 1] */
 	double relax_p;          /**< pressure under-relaxation, (0, 1] */
 	double cfl;              /**< local pseudo-time CFL (0: off) */
+	double dc_relax;         /**< relaxation of the momentum's deferred
+	                              correction, (0, 1]; 1: none */
 	int max_iter;
 	double tol;              /**< residual tolerance */
 	double monitor_tol;      /**< relative change of monitors */

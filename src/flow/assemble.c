@@ -52,6 +52,10 @@ typedef struct line_k {
 	int i0, i1;
 	long go[3][4];
 	double cx1, cx2, cy1l, cy2l, cy1h, cy2h, cz1l, cz2l, cz1h, cz2h, Ax, Wy, Wz, idyl, idyh, idzl, idzh, lpyl, rpyl, lmyl, rmyl, lpyh, rpyh, lmyh, rmyh, lpzl, rpzl, lmzl, rmzl, lpzh, rpzh, lmzh, rmzh, kA0, kA1;
+	/* the relaxed deferred correction (NULL: none) and its factor:
+	 * dcm <- dcm + beta (dc - dcm), and dcm enters b in place of dc */
+	double *dcm;
+	double beta;
 } line_k;
 
 /* The inner loop over i: restrict-qualified parameters (which GCC honours
@@ -69,7 +73,8 @@ line_kernel(const line_k *K, const fc_flow_scheme scheme, const int use_gam,
             const double *restrict gz1, const double *restrict gz2,
             const double *restrict W0, const double *restrict idx,
             const double *restrict lpx, const double *restrict rpx,
-            const double *restrict lmx, const double *restrict rmx)
+            const double *restrict lmx, const double *restrict rmx,
+            double *restrict dcm)
 {
 	const double rho = K->rho, gconst = K->gconst;
 	const long s1 = K->s1, s2 = K->s2, sc = K->sc;
@@ -109,6 +114,7 @@ line_kernel(const line_k *K, const fc_flow_scheme scheme, const int use_gam,
 	const double rmzh = K->rmzh;
 	const double kA0 = K->kA0;
 	const double kA1 = K->kA1;
+	const double beta = K->beta;
 	const long go[3][4] = {{K->go[0][0], K->go[0][1], K->go[0][2], K->go[0][3]},
 	                        {K->go[1][0], K->go[1][1], K->go[1][2], K->go[1][3]},
 	                        {K->go[2][0], K->go[2][1], K->go[2][2], K->go[2][3]}};
@@ -165,6 +171,11 @@ line_kernel(const line_k *K, const fc_flow_scheme scheme, const int use_gam,
 		a5[i] = aR;
 		apv += aL;
 		bv -= dc;
+		if (dcm) {
+			double d = dcm[i] + beta * (bv - dcm[i]);
+			dcm[i] = d;
+			bv = d;
+		}
 		bv += (pp[i - sc] - pp[i]) * (kA0 + W0i * kA1);
 		ap[i] = apv;
 		bb[i] = bv;
@@ -274,6 +285,8 @@ assemble_line(fc_flow *f, const fc_eqgeo *e, const double *phi_,
 		K.rmzh = rmzh;
 		K.kA0 = kA0;
 		K.kA1 = kA1;
+		K.dcm = c >= 0 && f->dcm[c] ? f->dcm[c] + base : NULL;
+		K.beta = c >= 0 && f->dcm_live[c] ? f->o.dc_relax : 1.0;
 		int whole[2];
 		const int *run;
 		const long nrun = fc_lineseg_line(seg, L, whole, i1 - i0, &run);
@@ -282,7 +295,7 @@ assemble_line(fc_flow *f, const fc_eqgeo *e, const double *phi_,
 			K.i1 = i0 + run[2 * r + 1];
 			line_kernel(&K, scheme, use_gam, phi, gam, u0, u1, u2, pp, ap,
 			            bb, a0, a1, a2, a3, a4, a5, gx1, gx2, gy1, gy2, gz1,
-			            gz2, W0, idx, lpx, rpx, lmx, rmx);
+			            gz2, W0, idx, lpx, rpx, lmx, rmx, K.dcm);
 		}
 	}
 }

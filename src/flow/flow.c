@@ -27,6 +27,7 @@ void fc_flow_opts_default(fc_flow_opts *o)
 	o->simplec = 1;
 	o->relax_u = 0.9;
 	o->relax_p = 1.0;
+	o->dc_relax = 1.0;
 	o->max_iter = 2000;
 	o->tol = 1e-5;
 	o->monitor_tol = 1e-5;
@@ -64,6 +65,9 @@ fc_status fc_flow_check(const fc_grid_opts *go, const fc_flow_opts *o)
 	FC_CHECK(o->relax_p > 0 && o->relax_p <= 1, FC_ERR_ARG,
 	         "flow.relax_p = %g: under-relaxation must be in (0, 1]",
 	         o->relax_p);
+	FC_CHECK(o->dc_relax > 0 && o->dc_relax <= 1, FC_ERR_ARG,
+	         "flow.dc_relax = %g: under-relaxation must be in (0, 1]",
+	         o->dc_relax);
 	FC_CHECK(o->max_iter >= 1 && o->momentum_sweeps >= 1 &&
 	                 o->p_maxit >= 1 && o->p_setup_every >= 1 &&
 	                 o->monitor_window >= 1,
@@ -134,6 +138,8 @@ fc_status fc_flow_check(const fc_grid_opts *go, const fc_flow_opts *o)
 static double memory_need(double padded, double cells, const fc_flow_opts *o)
 {
 	double narrays = 20; /* u, u*, D (3 each), p, p', mu, 8 coefficients */
+	if (o->dc_relax < 1 && o->scheme != FC_SCHEME_UPWIND)
+		narrays += 3; /* the relaxed deferred corrections */
 	return padded * (8 * narrays + fmax(o->extra_bytes_per_cell, 0)) +
 	       cells * fc_psolver_bytes_per_cell(o->psolver);
 }
@@ -522,7 +528,8 @@ void fc_flow_destroy(fc_flow **fp)
 	double **arr[] = {&f->u[0], &f->u[1], &f->u[2], &f->us[0], &f->us[1],
 	                  &f->us[2], &f->p, &f->pc, &f->mu, &f->D[0], &f->D[1],
 	                  &f->D[2], &f->ap, &f->an[0], &f->an[1], &f->an[2],
-	                  &f->an[3], &f->an[4], &f->an[5], &f->b};
+	                  &f->an[3], &f->an[4], &f->an[5], &f->b, &f->dcm[0],
+	                  &f->dcm[1], &f->dcm[2]};
 	for (size_t q = 0; q < sizeof arr / sizeof arr[0]; q++)
 		fc_grid_free(arr[q]);
 	for (int c = 0; c < 4; c++)

@@ -107,6 +107,11 @@ struct fc_flow {
 	double *scratch; /* per-thread line buffers */
 	size_t scratch_per_thread;
 	double *partial; /* per-line partial sums (deterministic reductions) */
+	/* relaxed deferred correction of each momentum component (o.dc_relax
+	 * < 1 with a bounded scheme; NULL otherwise), and whether it holds an
+	 * earlier iteration's value (0: the next assembly takes its own) */
+	double *dcm[3];
+	int dcm_live[3];
 	size_t npartial;
 	double min_res;  /* smallest max-residual seen (divergence test) */
 	double uref;     /* velocity scale: boundary velocities, max |u| */

@@ -157,9 +157,16 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 			seg = &f->seg[c];
 		}
 		copy_field(g, f->us[c], f->u[c], f->omp_min);
+		if (f->o.dc_relax < 1 && f->o.scheme != FC_SCHEME_UPWIND &&
+		    !f->dcm[c]) {
+			FC_TRY(fc_grid_alloc(g, &f->dcm[c]));
+			memset(f->dcm[c], 0, g->ntot * sizeof *f->dcm[c]);
+			f->dcm_live[c] = 0;
+		}
 		fc_flow_assemble_transport(f, &f->geo[c], f->u[c],
 		                           f->mu_uniform ? NULL : f->mu, f->o.mu,
 		                           f->o.scheme, lo, hi, seg);
+		f->dcm_live[c] = f->dcm[c] != NULL;
 		fc_flow_fold_momentum(f, c, lo, hi);
 		if (!f->mu_uniform)
 			fc_flow_visc_transpose(f, c, lo, hi, seg);

@@ -223,6 +223,61 @@ static void test_couette(void **state)
 	fc_grid_destroy(&g);
 }
 
+/* The relaxed deferred correction (flow.dc_relax) converges to the same
+ * fixed point: a lid-driven cavity at Re 200 with limited-linear
+ * convection, solved with and without it, gives the same velocities to
+ * the solver's tolerance; a value outside (0, 1] is refused. */
+static void test_dc_relax(void **state)
+{
+	(void)state;
+	fc_grid_opts go;
+	box(&go, 24, 24, 1);
+	double *u[2] = {NULL, NULL};
+	int its[2];
+	fc_grid *g[2];
+	for (int q = 0; q < 2; q++) {
+		fc_flow_opts o;
+		walls(&o, 0.005);
+		o.bc[2][0].type = o.bc[2][1].type = FC_BC_SYMMETRY;
+		o.bc[1][1].vel[0] = 1.0;
+		o.max_iter = 20000;
+		o.dc_relax = q ? 0.5 : 1.0;
+		FC_ASSERT_OK(fc_grid_create(&go, &g[q]));
+		fc_flow *f;
+		FC_ASSERT_OK(fc_flow_create(g[q], &o, &f));
+		assert_null(f->dcm[0]); /* allocated by the first iteration */
+		fc_flow_stats st;
+		FC_ASSERT_OK(fc_flow_solve(f, &st));
+		if (!st.converged)
+			fail_msg("dc_relax %g: not converged after %d iterations",
+			         o.dc_relax, st.iterations);
+		/* the relaxed run holds its corrections, the other none */
+		assert_true((f->dcm[0] != NULL) == (q == 1));
+		its[q] = st.iterations;
+		FC_ASSERT_OK(fc_grid_alloc(g[q], &u[q]));
+		memcpy(u[q], fc_flow_get(f, FC_FLOW_U), g[q]->ntot * sizeof *u[q]);
+		fc_flow_destroy(&f);
+	}
+	double dmax = 0;
+	for (int j = 0; j < 24; j++)
+		for (int i = 1; i < 24; i++)
+			dmax = fmax(dmax, fabs(u[0][FC_IDX(g[0], i, j, 0)] -
+			                       u[1][FC_IDX(g[1], i, j, 0)]));
+	print_message("dc_relax: %d and %d iterations, max |du| %.2e\n", its[0],
+	              its[1], dmax);
+	assert_true(dmax < 1e-7);
+	for (int q = 0; q < 2; q++) {
+		fc_grid_free(&u[q]);
+		fc_grid_destroy(&g[q]);
+	}
+	fc_flow_opts o;
+	walls(&o, 0.005);
+	o.dc_relax = 0;
+	assert_int_equal(fc_flow_check(&go, &o), FC_ERR_ARG);
+	o.dc_relax = 1.5;
+	assert_int_equal(fc_flow_check(&go, &o), FC_ERR_ARG);
+}
+
 /* Scalar transport by uniform flow with diffusion between two values:
  * phi = (exp(Pe x) - exp(Pe)) / (1 - exp(Pe)) on x in [0, 1]. */
 static void test_scalar(void **state)
@@ -861,6 +916,7 @@ int main(void)
 		cmocka_unit_test(test_params),
 		cmocka_unit_test(test_limiters),
 		cmocka_unit_test(test_couette),
+		cmocka_unit_test(test_dc_relax),
 		cmocka_unit_test(test_scalar),
 		cmocka_unit_test(test_scalar_multigrid),
 		cmocka_unit_test(test_solid_and_hooks),
