@@ -62,11 +62,11 @@ static double env_double(const char *name, double def)
 	return v && *v ? atof(v) : def;
 }
 
-/* Diagnostic: FC_VV_SPHERE_PROFILE=PREFIX writes PREFIX.DhN.tsv: the local Nusselt number
- * q D / (k dT) against the angle from the front stagnation point (flow
- * along +x), area-weighted in 5-degree bands over the triangles inside
- * the domain (y, z >= 0 for the quarter domain), with each band's share
- * of the heat flow. */
+/* Diagnostic: FC_VV_SPHERE_PROFILE=PREFIX writes PREFIX.DhN.tsv: the
+ * local Nusselt number q D / (k dT) against the angle from the front
+ * stagnation point (flow along +x), area-weighted in 5-degree bands over
+ * the triangles inside the domain (y, z >= 0 for the quarter domain), with
+ * each band's share of the heat flow; then the cut links by theta. */
 static fc_status write_nu_profile(const fc_ib *ib, const fc_grid *g,
                                   const fc_heat_result *hr,
                                   fc_vec3 cen, double D, double k,
@@ -113,7 +113,8 @@ static fc_status write_nu_profile(const fc_ib *ib, const fc_grid *g,
 	const fc_ib_link *l = fc_ib_scalar_links(ib, &nl);
 	for (int q = 0; q < nl; q++) {
 		long P = l[q].P;
-		int id[3] = {(int)(P % st[1]) - FC_NG, (int)((P % st[2]) / st[1]) - FC_NG,
+		int id[3] = {(int)(P % st[1]) - FC_NG,
+		             (int)((P % st[2]) / st[1]) - FC_NG,
 		             (int)(P / st[2]) - FC_NG};
 		int a = l[q].axis;
 		double L = g->dxc[a][id[a] + (l[q].side ? 1 : 0)];
