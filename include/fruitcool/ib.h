@@ -192,6 +192,11 @@ typedef struct fc_ib_link {
 /** The cut links of cell scalars; `*n` of them; borrowed. */
 FC_API const fc_ib_link *fc_ib_scalar_links(const fc_ib *ib, int *n);
 
+/** Geometry of a scalar link on grid `g`: the centre-to-centre length `L`
+ * of its axis (the wall lies at theta L) and the area `A` of its face. */
+FC_API void fc_ib_scalar_link_geom(const fc_grid *g, const fc_ib_link *l,
+                                   double *L, double *A);
+
 /**
  * Apply the cut-link Dirichlet treatment to an assembled cell-scalar
  * equation (an fc_flow_scalar_solve hook calls it): solid cells are fixed

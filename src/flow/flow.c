@@ -138,7 +138,7 @@ fc_status fc_flow_check(const fc_grid_opts *go, const fc_flow_opts *o)
 static double memory_need(double padded, double cells, const fc_flow_opts *o)
 {
 	double narrays = 20; /* u, u*, D (3 each), p, p', mu, 8 coefficients */
-	if (o->dc_relax < 1 && o->scheme != FC_SCHEME_UPWIND)
+	if (fc_flow_dc_relaxed(o))
 		narrays += 3; /* the relaxed deferred corrections */
 	return padded * (8 * narrays + fmax(o->extra_bytes_per_cell, 0)) +
 	       cells * fc_psolver_bytes_per_cell(o->psolver);

@@ -207,6 +207,13 @@ void fc_flow_visc_transpose(fc_flow *f, int c, const int lo[3],
 void fc_flow_fold_scalar(fc_flow *f, const fc_flow_scalar_opts *o,
                          const double *phi, const int lo[3], const int hi[3]);
 
+/* Whether the options relax the momentum's deferred correction (and so
+ * hold f->dcm): dc_relax below 1 with a scheme that has a correction. */
+static inline int fc_flow_dc_relaxed(const fc_flow_opts *o)
+{
+	return o->dc_relax < 1 && o->scheme != FC_SCHEME_UPWIND;
+}
+
 /* Under-relax (and pseudo-time) the system, compute the normalised
  * residual at x; for momentum (c >= 0) also the SIMPLE(C) coefficients
  * D[c]. `scale` is the magnitude of the variable in the whole problem: the

@@ -157,8 +157,7 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 			seg = &f->seg[c];
 		}
 		copy_field(g, f->us[c], f->u[c], f->omp_min);
-		if (f->o.dc_relax < 1 && f->o.scheme != FC_SCHEME_UPWIND &&
-		    !f->dcm[c]) {
+		if (fc_flow_dc_relaxed(&f->o) && !f->dcm[c]) {
 			FC_TRY(fc_grid_alloc(g, &f->dcm[c]));
 			memset(f->dcm[c], 0, g->ntot * sizeof *f->dcm[c]);
 			f->dcm_live[c] = 0;

@@ -134,20 +134,6 @@ typedef struct heat_hook {
 	double pr;            /* molecular Prandtl or Schmidt number */
 } heat_hook;
 
-/* Geometry of a scalar link: its length and the area of its face. */
-static void slink_geom(const fc_grid *g, const fc_ib_link *l, double *L,
-                       double *A)
-{
-	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
-	int k = (int)(l->P / st[2]) - FC_NG;
-	int j = (int)((l->P % st[2]) / st[1]) - FC_NG;
-	int i = (int)(l->P % st[1]) - FC_NG;
-	int id[3] = {i, j, k};
-	int a = l->axis;
-	*L = g->dxc[a][id[a] + (l->side ? 1 : 0)];
-	*A = g->dx[(a + 1) % 3][id[(a + 1) % 3]] * g->dx[(a + 2) % 3][id[(a + 2) % 3]];
-}
-
 static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 {
 	heat_hook *h = user;
@@ -168,7 +154,7 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		const fc_ib_link *l = fc_ib_scalar_links(h->ib, &n);
 		for (int q = 0; q < n; q++) {
 			double L, A;
-			slink_geom(g, &l[q], &L, &A);
+			fc_ib_scalar_link_geom(g, &l[q], &L, &A);
 			double y = l[q].theta * L;
 			/* never below the laminar link, as for momentum */
 			double c = fmax(h->wall(h->wall_user, &l[q], y, h->pr) * A / y,
@@ -189,7 +175,7 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		for (int q = 0; q < n; q++) {
 			long P = l[q].P;
 			double L, A;
-			slink_geom(g, &l[q], &L, &A);
+			fc_ib_scalar_link_geom(g, &l[q], &L, &A);
 			double c = h->coef[q];
 			double cs = 1.0 / (1.0 / c + 1.0 / (h->skin_g * A));
 			eq->ap[P] += cs - c;
@@ -380,7 +366,7 @@ static double kernel(const tri_bins *b, const double *area, fc_vec3 xw,
 static double link_len(const fc_grid *g, const fc_ib_link *l)
 {
 	double L, A;
-	slink_geom(g, l, &L, &A);
+	fc_ib_scalar_link_geom(g, l, &L, &A);
 	return L;
 }
 

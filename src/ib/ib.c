@@ -1070,6 +1070,19 @@ fc_status fc_ib_attach(fc_ib *ib, fc_flow *f)
 	return FC_OK;
 }
 
+void fc_ib_scalar_link_geom(const fc_grid *g, const fc_ib_link *l, double *L,
+                            double *A)
+{
+	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
+	int k = (int)(l->P / st[2]) - FC_NG;
+	int j = (int)((l->P % st[2]) / st[1]) - FC_NG;
+	int i = (int)(l->P % st[1]) - FC_NG;
+	int id[3] = {i, j, k};
+	int a = l->axis;
+	*L = g->dxc[a][id[a] + (l->side ? 1 : 0)];
+	*A = g->dx[(a + 1) % 3][id[(a + 1) % 3]] * g->dx[(a + 2) % 3][id[(a + 2) % 3]];
+}
+
 fc_status fc_ib_scalar_apply(const fc_ib *ib, fc_flow_eq *eq,
                              const double *phi_w, double *wall_coef,
                              double *conv)

@@ -107,20 +107,13 @@ static fc_status write_nu_profile(const fc_ib *ib, const fc_grid *g,
 		        fabs(qtot) > 0 ? qa[b] / qtot : 0);
 	/* the cut links by their wall fraction theta: share of the links, share
 	 * of the laminar link flux k A (T_w - T_P) / (theta L), mean T_w - T_P */
-	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
 	double cnt[10] = {0}, fl[10] = {0}, dt[10] = {0}, nall = 0, fall = 0;
 	int nl;
 	const fc_ib_link *l = fc_ib_scalar_links(ib, &nl);
 	for (int q = 0; q < nl; q++) {
-		long P = l[q].P;
-		int id[3] = {(int)(P % st[1]) - FC_NG,
-		             (int)((P % st[2]) / st[1]) - FC_NG,
-		             (int)(P / st[2]) - FC_NG};
-		int a = l[q].axis;
-		double L = g->dxc[a][id[a] + (l[q].side ? 1 : 0)];
-		double A = g->dx[(a + 1) % 3][id[(a + 1) % 3]] *
-		           g->dx[(a + 2) % 3][id[(a + 2) % 3]];
-		double d = 1.0 - hr->T[P];
+		double L, A;
+		fc_ib_scalar_link_geom(g, &l[q], &L, &A);
+		double d = 1.0 - hr->T[l[q].P];
 		double fq = k * A * d / (l[q].theta * L);
 		int b = (int)(l[q].theta * 10);
 		b = b > 9 ? 9 : b;
