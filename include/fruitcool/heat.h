@@ -45,7 +45,8 @@ extern "C" {
 
 /**
  * Wall diffusivity Γ_w [kg m⁻¹ s⁻¹] of a scalar at the immersed cut link
- * `l` whose wall point lies at `y` = θL [m] from the cell centre, for the
+ * `l` at the wall distance `y` = θL [m] (the link's θ: to the centroid of
+ * a cut cell's fluid part by default, fc_ib_opts.scalar_centroid), for the
  * molecular Prandtl (heat) or Schmidt (vapour) number `Pr`: the link's
  * diffusive conductance becomes Γ_w A / y. fc_turb_ib_wall_gamma() is one
  * (Kader's law on the friction velocity of the momentum wall law).

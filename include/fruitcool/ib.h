@@ -25,7 +25,9 @@ point (Shortley–Weller):
 which keeps the 7-point stencil (implicit, no interpolation stencil that can
 become singular) and is second-order accurate in the solution for smooth
 bodies. \f$\theta\f$ is bounded below by `theta_min`; the same links give
-the exact discrete wall flux used by `heat` and the wall force.
+the exact discrete wall flux used by `heat` and the wall force. Scalar links
+whose wall crosses the cell itself measure θ to the centroid of the cell's
+fluid part by default (`scalar_centroid`, docs/ib.md).
 
 **Wall distance.** For every cell, the distance from its centre to the
 nearest body surface or board (exact within `band` of a body: closest
@@ -67,7 +69,23 @@ typedef struct fc_ib_opts {
 	                         is solid (default, see docs/ib.md) */
 	int allow_outside;  /**< 1: bodies may cross the box sides (cut by
 	                         symmetry planes); 0: that is an error */
+	int scalar_centroid; /**< 1 (default): a scalar cut link whose wall
+	                         crosses the fluid cell itself (θ < 1/2)
+	                         measures the wall distance to the centroid of
+	                         the cell's fluid part along the link,
+	                         fc_ib_centroid_theta(); 0: to the cell centre
+	                         (Shortley–Weller) */
 } fc_ib_opts;
+
+/** The wall fraction of a scalar cut link measured to the centroid of the
+ * fluid part of the cell along the link: the wall at θL from the centre
+ * inside the cell (θ < 1/2) leaves fluid from the wall to the far face,
+ * (θ + 1/2)L long, whose middle lies (θ + 1/2)L/2 from the wall; a wall
+ * beyond the face (θ ≥ 1/2) leaves the cell whole and θ as it is. */
+static inline double fc_ib_centroid_theta(double theta)
+{
+	return theta < 0.5 ? 0.5 * (theta + 0.5) : theta;
+}
 
 FC_API void fc_ib_opts_default(fc_ib_opts *o);
 /** Options from the [ib] section of a case. */

@@ -128,6 +128,11 @@ FC_API void fc_params_where(const fc_params *p, const char *section,
 
 /** Hash of the values of the listed sections (comma-separated). */
 FC_API uint64_t fc_params_hash(const fc_params *p, const char *sections);
+/** The same without the keys of `skip` (comma-separated section.key, NULL:
+ * none): as if they did not exist, so that a key added later leaves the
+ * hashes of stored results as they were. */
+FC_API uint64_t fc_params_hash_skip(const fc_params *p, const char *sections,
+                                    const char *skip);
 
 #ifdef __cplusplus
 }

@@ -476,12 +476,24 @@ void fc_params_help(FILE *f, int markdown)
 
 uint64_t fc_params_hash(const fc_params *p, const char *secs)
 {
+	return fc_params_hash_skip(p, secs, NULL);
+}
+
+uint64_t fc_params_hash_skip(const fc_params *p, const char *secs,
+                             const char *skip)
+{
 	/* Hash the stored bytes, not formatted text: exact and allocation-free. */
 	uint64_t h = FC_HASH_INIT;
 	for (int i = 0; i < NTABLE; i++) {
 		const fc_param_info *in = &table[i];
 		if (!in_list(secs, in->section))
 			continue;
+		if (skip) {
+			char name[128];
+			snprintf(name, sizeof name, "%s.%s", in->section, in->key);
+			if (in_list(skip, name))
+				continue;
+		}
 		const char *base = (const char *)p + in->offset;
 		h = fc_hash_str(h, in->section);
 		h = fc_hash_str(h, in->key);

@@ -73,6 +73,7 @@ void fc_ib_opts_default(fc_ib_opts *o)
 	o->sphere_level = 4;
 	o->min_hole_cells = 3;
 	o->fill_pockets = 1;
+	o->scalar_centroid = 1;
 }
 
 fc_status fc_ib_opts_from_params(const fc_params *p, fc_ib_opts *o)
@@ -84,6 +85,14 @@ fc_status fc_ib_opts_from_params(const fc_params *p, fc_ib_opts *o)
 	o->sphere_level = (int)p->ib.sphere_level;
 	o->min_hole_cells = p->ib.min_hole_cells;
 	o->fill_pockets = p->ib.fill_pockets;
+	if (!strcmp(p->ib.scalar_wall, "centroid"))
+		o->scalar_centroid = 1;
+	else if (!strcmp(p->ib.scalar_wall, "node"))
+		o->scalar_centroid = 0;
+	else
+		return FC_FAIL(FC_ERR_ARG,
+		               "ib.scalar_wall = '%s': use centroid or node",
+		               p->ib.scalar_wall);
 	return FC_OK;
 }
 
@@ -544,6 +553,8 @@ static fc_status build_links(fc_ib *ib)
 							                 ib->o.theta_min);
 							if (!ib->o.sharp)
 								th = 0.5;
+							if (ib->o.scalar_centroid)
+								th = fc_ib_centroid_theta(th);
 							if (ib->nlinks == capl) {
 								capl *= 2;
 								void *np = fc_realloc(ib->links, (size_t)capl, sizeof *ib->links);

@@ -540,19 +540,25 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	 * a change redoes the run from its state; the output settings in
 	 * none. The earlier form of the stamps (everything hashed) is still
 	 * recognised, so that a run folder written before resumes. */
-	uint64_t hf_old = fc_params_hash(&ph, "study,grid,flow,turb,ib");
+	/* The wall distance of the scalar cut links acts on heat and vapour
+	 * alone: a heat input, out of the flow's hash */
+	const char *heat_only = "ib.scalar_wall";
+	uint64_t hf_old = fc_params_hash_skip(&ph, "study,grid,flow,turb,ib",
+	                                      heat_only);
 	fc_params pq = ph;
 	uint64_t hs = flow_stop_controls(&pq.flow);
 	pq.flow.write_every = pq.flow.restart_every = 0;
 	pq.flow.memory_limit = 0;
-	uint64_t hf = fc_params_hash(&pq, "study,grid,flow,turb,ib");
+	uint64_t hf = fc_params_hash_skip(&pq, "study,grid,flow,turb,ib",
+	                                  heat_only);
 	uint64_t *hfs[2] = {&hf_old, &hf};
 	for (int q = 0; q < 2; q++) {
 		*hfs[q] = fc_hash_bytes(*hfs[q], &h_in, sizeof h_in);
 		*hfs[q] = fc_hash_bytes(*hfs[q], &r->rate, sizeof r->rate);
 		*hfs[q] = fc_hash_str(*hfs[q], r->geometry);
 	}
-	uint64_t hh = fc_params_hash(&ph, "heat,vapour,cooling");
+	uint64_t hh = fc_hash_str(fc_params_hash(&ph, "heat,vapour,cooling"),
+	                          ph.ib.scalar_wall);
 	uint64_t h = fc_hash_bytes(fc_hash_bytes(hf, &hh, sizeof hh), &hs,
 	                           sizeof hs);
 	uint64_t h_old = fc_hash_bytes(hf_old, &hh, sizeof hh);

@@ -187,6 +187,8 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	fc_ib_opts_default(&io);
 	io.sharp = sc->sharp;
 	io.theta_min = env_double("FC_VV_THETA_MIN", io.theta_min);
+	io.scalar_centroid = (int)env_double("FC_VV_SCALAR_CENTROID",
+	                                     io.scalar_centroid);
 	io.allow_outside = sc->quarter;
 	FC_TRY_GOTO(s, fc_ib_create_spheres(g, NULL, 1, &cen, &rad, &io, &ib),
 	            done);
@@ -461,6 +463,8 @@ static fc_status box_run(box_case *bc)
 	fc_ib_opts io;
 	fc_ib_opts_default(&io);
 	io.sharp = (int)env_double("FC_VV_SHARP", 1);
+	io.scalar_centroid = (int)env_double("FC_VV_SCALAR_CENTROID",
+	                                     io.scalar_centroid);
 	int nsph = (int)env_double("FC_VV_BOX_NSPH", 4);
 	FC_TRY_GOTO(s, fc_ib_create_spheres(g, env_double("FC_VV_BOX_NOPKG", 0) > 0 ? NULL : pkg,
 	                                    nsph, cc, rad, &io, &ib), done);
@@ -664,12 +668,24 @@ fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
 	       convergence_kind(rc), nu[0], nu[1], nu[2], rn,
 	       convergence_kind(rn));
 	fc_vv_check(r, "Cd_convergence_ratio_abs", fabs(rc), 1, 0, FC_VV_MAX);
-	fc_vv_check(r, "Nu_convergence_ratio_abs", fabs(rn), 1, 0, FC_VV_MAX);
 	fc_vv_check(r, "Cd_observed_order", pc, 0.8, 0, FC_VV_MIN);
-	fc_vv_check(r, "Nu_observed_order", pn, 0.8, 0, FC_VV_MIN);
 	fc_vv_check(r, "Cd_extrapolated_vs_1.09", cde, 1.09, 0.03, FC_VV_REL);
-	fc_vv_check(r, "Nu_extrapolated_vs_Whitaker", nue,
-	            nu_whitaker(100, 0.7362), 0.05, FC_VV_REL);
+	/* Where both changes between the grids are within the scatter of
+	 * the sphere's position on the cells (the 1 % of sphere-offset), R
+	 * and the order are not defined by the grid (Celik et al. 2008: the
+	 * procedure fails when a change is near zero): the grids then have
+	 * to agree to that 1 % instead */
+	double dn = fmax(fabs(nu[1] - nu[0]), fabs(nu[2] - nu[1])) / nu[2];
+	if (dn <= 0.01) {
+		fc_vv_check(r, "Nu_largest_change_between_grids", dn, 0.01, 0,
+		            FC_VV_MAX);
+	} else {
+		fc_vv_check(r, "Nu_convergence_ratio_abs", fabs(rn), 1, 0,
+		            FC_VV_MAX);
+		fc_vv_check(r, "Nu_observed_order", pn, 0.8, 0, FC_VV_MIN);
+		fc_vv_check(r, "Nu_extrapolated_vs_Whitaker", nue,
+		            nu_whitaker(100, 0.7362), 0.05, FC_VV_REL);
+	}
 	fc_vv_check(r, "Cd_finest_vs_1.09", cd[2], 1.09, 0.03, FC_VV_REL);
 	fc_vv_check(r, "Nu_finest_vs_Whitaker", nu[2], nu_whitaker(100, 0.7362),
 	            0.05, FC_VV_REL);

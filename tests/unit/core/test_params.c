@@ -97,6 +97,18 @@ static void test_write_roundtrip_and_hash(void **state)
 	FC_ASSERT_OK(fc_params_set(&q, "shape.seed=99"));
 	assert_true(fc_params_hash(&p, "shape") != fc_params_hash(&q, "shape"));
 	assert_true(fc_params_hash(&p, "run") == fc_params_hash(&q, "run"));
+	/* a skipped key is left out, the others still count */
+	assert_true(fc_params_hash_skip(&p, "ib", NULL) ==
+	            fc_params_hash(&p, "ib"));
+	fc_params_default(&q);
+	uint64_t h0 = fc_params_hash_skip(&q, "ib", "ib.scalar_wall");
+	assert_true(h0 != fc_params_hash(&q, "ib"));
+	FC_ASSERT_OK(fc_params_set(&q, "ib.scalar_wall=node"));
+	assert_true(fc_params_hash_skip(&q, "ib", "shape.seed,ib.scalar_wall") ==
+	            h0);
+	assert_true(fc_params_hash(&q, "ib") != fc_params_hash(&p, "ib"));
+	FC_ASSERT_OK(fc_params_set(&q, "ib.theta_min=0.1"));
+	assert_true(fc_params_hash_skip(&q, "ib", "ib.scalar_wall") != h0);
 }
 
 static void test_help(void **state)

@@ -62,9 +62,33 @@ static void test_sphere_classify(void **state)
 	}
 	const fc_ib_link *l = fc_ib_scalar_links(ib, &n);
 	for (int q = 0; q < n; q++) {
-		assert_true(l[q].theta > 0 && l[q].theta <= 1);
+		/* the default: the distance to the cut cell's fluid centroid */
+		assert_true(l[q].theta >= 0.25 && l[q].theta <= 1);
 		FC_ASSERT_CLOSE(fc_v3_norm(fc_v3_sub(l[q].xw, c)), r, 1e-9, 0);
 	}
+	/* the same links measured to the cell centres (Shortley-Weller):
+	 * the same wall points, theta' = (theta + 1/2)/2 below 1/2 */
+	fc_ib_opts o;
+	fc_ib_opts_default(&o);
+	o.scalar_centroid = 0;
+	fc_ib *ibn;
+	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &c, &r, &o, &ibn));
+	int nn, nsmall = 0;
+	const fc_ib_link *ln = fc_ib_scalar_links(ibn, &nn);
+	assert_int_equal(nn, n);
+	for (int q = 0; q < n; q++) {
+		assert_true(ln[q].P == l[q].P && ln[q].axis == l[q].axis &&
+		            ln[q].side == l[q].side);
+		assert_true(fc_v3_norm(fc_v3_sub(ln[q].xw, l[q].xw)) < 1e-15);
+		FC_ASSERT_CLOSE(l[q].theta, fc_ib_centroid_theta(ln[q].theta),
+		                1e-15, 0);
+		nsmall += ln[q].theta < 0.25;
+	}
+	assert_true(nsmall > 0);
+	/* continuous at 1/2, a quarter at the wall */
+	FC_ASSERT_CLOSE(fc_ib_centroid_theta(0.5 - 1e-12), 0.5, 1e-11, 0);
+	FC_ASSERT_CLOSE(fc_ib_centroid_theta(0), 0.25, 0, 0);
+	fc_ib_destroy(&ibn);
 	fc_ib_destroy(&ib);
 	assert_null(ib);
 	fc_grid_destroy(&g);
@@ -92,6 +116,17 @@ static void test_bad_input(void **state)
 	r = 0.1;
 	FC_ASSERT_FAILS(fc_ib_create_spheres(g, NULL, 1, &c, &r, &o, &ib),
 	                FC_ERR_ARG, "theta_min");
+	/* the scalar wall distance from the case file */
+	fc_params p;
+	fc_params_default(&p);
+	FC_ASSERT_OK(fc_ib_opts_from_params(&p, &o));
+	assert_int_equal(o.scalar_centroid, 1);
+	FC_ASSERT_OK(fc_params_set(&p, "ib.scalar_wall=node"));
+	FC_ASSERT_OK(fc_ib_opts_from_params(&p, &o));
+	assert_int_equal(o.scalar_centroid, 0);
+	FC_ASSERT_OK(fc_params_set(&p, "ib.scalar_wall=middle"));
+	FC_ASSERT_FAILS(fc_ib_opts_from_params(&p, &o), FC_ERR_ARG,
+	                "ib.scalar_wall");
 	fc_grid_destroy(&g);
 }
 
