@@ -465,6 +465,12 @@ typedef struct fc_flow_scalar_opts {
 	 * at the price of conservation by the size of its continuity error;
 	 * 0 (default): the conservative form. */
 	int bounded;
+	/** 1: the flow's local pseudo-time step (`flow.cfl`) acts on this
+	 * scalar too, as on momentum (the turbulence model's k and ω, which
+	 * move with the flow); 0 (default): under-relaxation only (heat and
+	 * vapour, linear on a frozen flow: a pseudo-time step only slows
+	 * them). */
+	int pseudo_time;
 	/** > 0: solve each outer iteration's linear system by one cycle of
 	 * GMRES right-preconditioned by `sweeps` line sweeps, at most this
 	 * many iterations (and basis vectors) or to `krylov_rtol`

@@ -428,8 +428,8 @@ void fc_flow_fold_momentum(fc_flow *f, int c, const int lo[3],
 /* ------------------------------------------------------------------ relaxation and residuals */
 
 fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
-                        double scale, const int lo[3], const int hi[3],
-                        const fc_lineseg *seg, double *res)
+                        int pseudo, double scale, const int lo[3],
+                        const int hi[3], const fc_lineseg *seg, double *res)
 {
 	const fc_grid *g = f->g;
 	const long s1 = g->sx, s2 = (long)g->sx * g->sy;
@@ -454,7 +454,7 @@ fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
 	const double xbar = m[1] > 0 ? m[0] / m[1] : 0.0;
 	const double ia = 1.0 / alpha;
 	const double floor_ = FC_RES_FLOOR * scale;
-	const double pt = f->o.cfl > 0 ? 1.0 / f->o.cfl : 0.0;
+	const double pt = pseudo && f->o.cfl > 0 ? 1.0 / f->o.cfl : 0.0;
 	const int simplec = f->o.simplec;
 	double *ap = f->ap, *b = f->b;
 	double *const *an = f->an;

@@ -214,7 +214,8 @@ static inline int fc_flow_dc_relaxed(const fc_flow_opts *o)
 	return o->dc_relax < 1 && o->scheme != FC_SCHEME_UPWIND;
 }
 
-/* Under-relax (and pseudo-time) the system, compute the normalised
+/* Under-relax (and, with `pseudo`, pseudo-time: flow.cfl) the system,
+ * compute the normalised
  * residual at x; for momentum (c >= 0) also the SIMPLE(C) coefficients
  * D[c]. `scale` is the magnitude of the variable in the whole problem: the
  * normalisation never falls below 1e-6 sum(a_P) scale, so that a component
@@ -223,8 +224,8 @@ static inline int fc_flow_dc_relaxed(const fc_flow_opts *o)
  * and are left as they are. */
 #define FC_RES_FLOOR 1e-6
 fc_status fc_flow_relax(fc_flow *f, int c, const double *x, double alpha,
-                        double scale, const int lo[3], const int hi[3],
-                        const fc_lineseg *seg, double *res);
+                        int pseudo, double scale, const int lo[3],
+                        const int hi[3], const fc_lineseg *seg, double *res);
 
 /* D = 1 on the open unknown faces, 0 elsewhere (solve.c): the weights of a
  * projection before any iteration */

@@ -123,7 +123,8 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 				scale = fmax(scale, fabs(phi[FC_IDX_RAW(g, i, j, k)]));
 	fc_grid_max(g, &scale, 1);
 	double res = 0;
-	FC_TRY(fc_flow_relax(f, -1, phi, o->relax, scale, lo, hi, NULL, &res));
+	FC_TRY(fc_flow_relax(f, -1, phi, o->relax, o->pseudo_time, scale, lo,
+	                     hi, NULL, &res));
 	if (o->krylov_maxit > 0) {
 		int its;
 		double rel;

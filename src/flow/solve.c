@@ -190,8 +190,8 @@ fc_status fc_flow_iterate(fc_flow *f, fc_flow_iter *it)
 		 * relaxation over the runs leaves as they are */
 		if (seg)
 			apply_mask(f, c, lo, hi, seg);
-		FC_TRY(fc_flow_relax(f, c, f->u[c], f->o.relax_u, f->uref, lo,
-		                     hi, seg, &it->res[c]));
+		FC_TRY(fc_flow_relax(f, c, f->u[c], f->o.relax_u, 1, f->uref,
+		                     lo, hi, seg, &it->res[c]));
 		double tb = fc_time_now();
 		FC_TRY(fc_flow_line_sweeps_runs(f, (fc_grid_loc)c, f->us[c], lo, hi,
 		                                f->o.momentum_sweeps, seg));

@@ -354,6 +354,7 @@ fc_status fc_turb_update(fc_turb *t)
 	fc_flow_scalar_opts_default(&so);
 	so.sweeps = t->o.sweeps;
 	so.scheme = t->o.scheme;
+	so.pseudo_time = 1;
 	so.user = t;
 	for (int a = 0; a < 3; a++)
 		for (int s = 0; s < 2; s++) {

@@ -321,6 +321,37 @@ static void test_scalar(void **state)
 		emax = fmax(emax, fabs(phi[FC_IDX(g, i, 0, 0)] - ex));
 	}
 	assert_true(emax < 0.01);
+	{
+		/* the flow's pseudo-time step leaves a scalar alone unless it
+		 * asks for it (k and omega): the same iterates, bit for bit;
+		 * with it the same solution in more iterations */
+		fc_flow_opts ot = o;
+		ot.cfl = 5;
+		fc_flow *ft;
+		FC_ASSERT_OK(fc_flow_create(g, &ot, &ft));
+		double *chi;
+		FC_ASSERT_OK(fc_grid_alloc(g, &chi));
+		for (int pt = 0; pt < 2; pt++) {
+			so.pseudo_time = pt;
+			fc_grid_fill(g, chi, 0);
+			double rt = 1;
+			int n = 0;
+			for (; n < (pt ? 2000 : 40) && rt > 1e-12; n++)
+				FC_ASSERT_OK(fc_flow_scalar_solve(ft, &so, chi, &rt));
+			assert_true(rt < 1e-10);
+			if (pt == 0)
+				assert_int_equal(n, plain);
+			else
+				assert_true(n > plain);
+			for (int i = 0; i < 64; i++)
+				FC_ASSERT_CLOSE(chi[FC_IDX(g, i, 0, 0)],
+				                phi[FC_IDX(g, i, 0, 0)], 0,
+				                pt ? 1e-9 : 0);
+		}
+		so.pseudo_time = 0;
+		fc_grid_free(&chi);
+		fc_flow_destroy(&ft);
+	}
 	/* GMRES under the same sweeps: the same solution, in fewer outer
 	 * iterations */
 	double *psi;
