@@ -1116,13 +1116,8 @@ fc_status fc_ib_scalar_apply(const fc_ib *ib, fc_flow_eq *eq,
 		double Fin = 0;
 		if (ib->f) {
 			long face = k->side ? k->P + st[ax] : k->P;
-			long P = k->P;
-			int kk = (int)(P / st[2]) - FC_NG;
-			int jj = (int)((P % st[2]) / st[1]) - FC_NG;
-			int ii = (int)(P % st[1]) - FC_NG;
-			int id[3] = {ii, jj, kk};
-			double A = g->dx[(ax + 1) % 3][id[(ax + 1) % 3]] *
-			           g->dx[(ax + 2) % 3][id[(ax + 2) % 3]];
+			double L, A;
+			fc_ib_scalar_link_geom(g, k, &L, &A);
 			double F = rho * fc_flow_get(ib->f, (fc_flow_var)ax)[face] * A;
 			Fin = k->side ? -F : F;
 		}
@@ -1188,25 +1183,11 @@ fc_status fc_ib_body_forces(const fc_ib *ib, fc_flow *f, double *force)
 			const ib_mlink *m = &ib->ml[c][l];
 			if (m->body < 0)
 				continue;
-			long P = m->P;
-			int k = (int)(P / st[2]) - FC_NG;
-			int j = (int)((P % st[2]) / st[1]) - FC_NG;
-			int i = (int)(P % st[1]) - FC_NG;
-			int a = m->q / 2, s = m->q % 2;
-			int id[3] = {i, j, k};
-			/* link length and the control-volume face area */
-			double L, A;
-			int t1 = (a + 1) % 3, t2 = (a + 2) % 3;
-			double w[3];
-			for (int q = 0; q < 3; q++)
-				w[q] = q == c ? g->dxc[q][id[q]] : g->dx[q][id[q]];
-			if (a == c)
-				L = g->dx[a][id[a] - (s ? 0 : 1)];
-			else
-				L = g->dxc[a][id[a] + (s ? 1 : 0)];
-			A = w[t1] * w[t2];
+			/* the link's length and control-volume face area, from
+			 * mlink_geom when it was built */
 			double mw = ib->wfn && m->muw > 0 ? m->muw : mu;
-			force[3 * m->body + c] += mw * A / (m->theta * L) * u[P];
+			force[3 * m->body + c] +=
+			        mw * m->A / (m->theta * m->L) * u[m->P];
 		}
 	}
 	fc_grid_sum(g, force, 3 * ib->nb);
