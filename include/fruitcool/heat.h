@@ -72,6 +72,10 @@ typedef struct fc_heat_opts {
 	double qtol;       /**< ... and the fruit's heat and vapour flows may
 	                        still move by less than this (relative; an
 	                        estimate from their last changes, docs/heat.md) */
+	int q_every;       /**< iterations between the samples of those flows
+	                        (0: 10); a solve warm-started from a nearby
+	                        field may sample more often. Not from the
+	                        case file. */
 	int sweeps;        /**< line sweeps per outer iteration, or per
 	                        application of the preconditioner */
 	int krylov;        /**< GMRES iterations at most per outer

@@ -157,6 +157,10 @@ typedef struct fc_study_cfd {
 	/* the cooling of the fruit ([cooling] enabled; else 0) [s], [kg] */
 	double cool_t78_max, cool_t78_mean, cool_t78_cv, cool_t78_spread;
 	double cool_thalf_mean, cool_moisture, cool_balance;
+	/* the h monitor (study.h_monitor): checks made, and the relative
+	 * change of the mean h and the largest of a fruit's h between the
+	 * last two (NAN: fewer than two) */
+	double h_checks, h_change, h_fruit_change;
 	/* cooling.air = conjugate: (heat carried off by the air - heat lost
 	 * by the fruit) / heat lost, over the cooling */
 	double cool_air_balance;

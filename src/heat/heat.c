@@ -604,6 +604,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	int it;
 	double rt, rv, dq;
 	enum { QHIST = 21 };
+	const int qe = o->q_every > 0 ? o->q_every : 10;
 	double qh[4][QHIST];
 	int nq;
 again:
@@ -641,8 +642,8 @@ again:
 		/* the normalised residual alone stops too early where diffusion
 		 * dominates (a closed corner of a box): also require the heat
 		 * and vapour flows of the fruit to stay put over 10 iterations */
-		if ((it + 1) % 10 == 0) {
-			if (o->monitor)
+		if ((it + 1) % qe == 0) {
+			if (o->monitor && (it + 1) % 10 == 0)
 				o->monitor(o->monitor_user, it + 1, o->max_iter, rt, rv);
 			double qn[2] = {0, 0};
 			for (int l = 0; l < nl; l++) {

@@ -30,7 +30,8 @@
 	X(air_effectiveness) X(h_lm) X(wall_s)                                 \
 	X(us_per_cell_iter) X(cool_t78_max) X(cool_t78_mean) X(cool_t78_cv)    \
 	X(cool_t78_spread) X(cool_thalf_mean) X(cool_moisture)                 \
-	X(cool_balance) X(cool_air_balance)
+	X(cool_balance) X(cool_air_balance) X(h_checks) X(h_change)             \
+	X(h_fruit_change)
 
 static fc_status write_metrics(const fc_study_cfd *r, uint64_t h,
                                const char *path)
@@ -54,6 +55,9 @@ fc_status fc_study_read_metrics(fc_study_cfd *r, const char *path)
 	char line[512];
 	int ln = 0;
 	fc_status st = FC_OK;
+	/* absent from the metrics of a run without the h monitor */
+	r->h_checks = 0;
+	r->h_change = r->h_fruit_change = NAN;
 	while (fgets(line, sizeof line, fp)) {
 		ln++;
 		if (line[0] == '#' || line[0] == '\n')
@@ -70,7 +74,9 @@ fc_status fc_study_read_metrics(fc_study_cfd *r, const char *path)
 			snprintf(r->geometry, sizeof r->geometry, "%.15s", sv);
 			continue;
 		}
-		if (fc_parse_double(sv, &v)) {
+		if (!strcmp(sv, "nan")) /* a figure not measured */
+			v = NAN;
+		else if (fc_parse_double(sv, &v)) {
 			st = FC_FAIL(FC_ERR_PARSE, "%s:%d: '%s' is not a number", path,
 			             ln, sv);
 			break;
@@ -117,6 +123,35 @@ static void progress_done(study_progress *sp, double units)
 
 /* ---------------------------------------------------------------- one CFD run */
 
+/* The columns of h-checks.tsv before the fruit's own h */
+#define HM_COLS 7
+
+/* The checks of a run, as h-checks.tsv holds them (rank 0) */
+typedef struct hm_rows {
+	double *v; /* nrow rows of HM_COLS + nbody values */
+	int nrow, cap, width;
+} hm_rows;
+
+/* The mean h as a monitor (study.h_monitor): the heat solved on the
+ * current flow every `every` iterations, its velocity put back afterwards
+ * (the checks observe the iteration; they do not steer it). */
+typedef struct h_monitor {
+	int every;             /* iterations between checks; 0: off */
+	const fc_ib *ib;
+	fc_heat_opts ho;       /* the final solve's, without vapour */
+	fc_heat_result *hr;    /* the last check's (its T starts the next) */
+	int nbody;
+	double *hb;            /* per-fruit h of the last check (NAN: none) */
+	double *usave[3];
+	double h;              /* the last check's mean h; NAN before one */
+	int iter;              /* its iteration; -1: none */
+	int nchk;              /* checks in this history (incl. read back) */
+	double dh, dfruit, dfruit_rms; /* changes of the last check */
+	fc_status st;          /* a failed check, returned by the hook */
+	char path[4200];       /* h-checks.tsv */
+	hm_rows rows;
+} h_monitor;
+
 typedef struct run_ctx {
 	const fc_params *p;
 	fc_study_cfd *r;
@@ -124,6 +159,7 @@ typedef struct run_ctx {
 	double x_box[2], x_fruit[2];
 	double last_report;
 	double dmon; /* the monitors' largest relative change over the window */
+	h_monitor hm;
 } run_ctx;
 
 static double mon_dp_box(void *user, fc_flow *f)
@@ -140,10 +176,201 @@ static double mon_dp_fruit(void *user, fc_flow *f)
 	       fc_study_plane_pressure(f, c->x_fruit[1]);
 }
 
+/* ------------------------------------------------------------ h monitor */
+
+static void h_monitor_free(h_monitor *m)
+{
+	fc_heat_result_destroy(&m->hr);
+	fc_free(m->hb);
+	m->hb = NULL;
+	for (int a = 0; a < 3; a++) {
+		fc_free(m->usave[a]);
+		m->usave[a] = NULL;
+	}
+	fc_free(m->rows.v);
+	memset(&m->rows, 0, sizeof m->rows);
+}
+
+static fc_status hm_rows_add(hm_rows *t, const double *row)
+{
+	if (t->nrow == t->cap) {
+		int cap = t->cap ? 2 * t->cap : 16;
+		double *v = fc_realloc(t->v, (size_t)cap * t->width, sizeof *v);
+		FC_CHECK(v, FC_ERR_NOMEM, "h monitor: out of memory");
+		t->v = v;
+		t->cap = cap;
+	}
+	memcpy(t->v + (size_t)t->nrow * t->width, row, t->width * sizeof *row);
+	t->nrow++;
+	return FC_OK;
+}
+
+/* Write every check (atomically: a temporary file renamed). Rank 0. */
+static fc_status hm_rows_write(const hm_rows *t, const fc_heat_result *hr,
+                               const char *path)
+{
+	fc_file f;
+	FC_TRY(fc_file_open(&f, path, 0));
+	fprintf(f.fp, "# mean h checks (study.h_monitor): the heat solved on the "
+	              "flow of each iteration;\n# changes relative, against the "
+	              "check before; h per fruit by scene id [W m^-2 K^-1]\n"
+	              "iteration\th_mean\th_change\tfruit_change_max\t"
+	              "fruit_change_rms\theat_iterations\twall_s");
+	for (int b = 0; b < hr->nbody; b++)
+		fprintf(f.fp, "\th_%d", hr->body[b].id);
+	fputc('\n', f.fp);
+	for (int q = 0; q < t->nrow; q++) {
+		const double *r = t->v + (size_t)q * t->width;
+		fprintf(f.fp, "%.0f\t%.9g\t%.4g\t%.4g\t%.4g\t%.0f\t%.2f", r[0], r[1],
+		        r[2], r[3], r[4], r[5], r[6]);
+		for (int b = 0; b < hr->nbody; b++)
+			fprintf(f.fp, "\t%.7g", r[HM_COLS + b]);
+		fputc('\n', f.fp);
+	}
+	return fc_file_commit(&f);
+}
+
+/* Read back the checks of a resumed run up to iteration `upto` (rank 0).
+ * A file that does not parse, or holds another number of fruit, is set
+ * aside with a warning: the history starts again. */
+static void hm_rows_read(hm_rows *t, const char *path, int upto)
+{
+	FILE *fp = fopen(path, "r");
+	if (!fp)
+		return;
+	char line[65536];
+	int ln = 0, bad = 0;
+	double *row = fc_malloc((size_t)t->width, sizeof *row);
+	while (row && !bad && fgets(line, sizeof line, fp)) {
+		ln++;
+		if (line[0] == '#' || line[0] == '\n' || !strncmp(line, "iteration", 9))
+			continue;
+		char *p = line, *e;
+		for (int q = 0; q < t->width && !bad; q++) {
+			row[q] = strtod(p, &e);
+			if (e == p)
+				bad = ln;
+			p = e;
+		}
+		while (*p == ' ' || *p == '\t')
+			p++;
+		if (!bad && *p != '\n' && *p != 0)
+			bad = ln;
+		if (!bad && row[0] <= upto && hm_rows_add(t, row) != FC_OK)
+			bad = ln;
+	}
+	fclose(fp);
+	fc_free(row);
+	if (bad) {
+		FC_WARN("%s:%d: not a row of %d checks values; the checks start "
+		        "again", path, bad, t->width);
+		t->nrow = 0;
+	}
+}
+
+/* One check: the heat on the current flow, its changes against the last. */
+static fc_status h_monitor_check(h_monitor *m, fc_flow *f)
+{
+	double t0 = fc_time_now();
+	const fc_grid *g = fc_flow_grid(f);
+	size_t nb = g->ntot * sizeof(double);
+	double *u[3];
+	for (int a = 0; a < 3; a++) {
+		u[a] = fc_flow_get(f, (fc_flow_var)(FC_FLOW_U + a));
+		memcpy(m->usave[a], u[a], nb);
+	}
+	fc_heat_opts ho = m->ho;
+	ho.t_start = m->hr ? m->hr->T : NULL;
+	fc_heat_result *hr = NULL;
+	fc_status st = fc_heat_solve(f, m->ib, &ho, &hr);
+	/* the projection moved the velocity by the iterate's mass error: the
+	 * iteration goes on from its own */
+	for (int a = 0; a < 3; a++)
+		memcpy(u[a], m->usave[a], nb);
+	if (st == FC_ERR_DIVERGED) {
+		/* an early flow the heat cannot be solved on yet (its air
+		 * temperature out of bounds): no check, and the mean h counts
+		 * as unsettled until the next two */
+		fc_log(FC_LOG_INFO, "h check at iteration %d: %s; the mean h "
+		       "counts as unsettled", fc_flow_iterations(f),
+		       fc_error_message());
+		fc_error_clear();
+		fc_heat_result_destroy(&m->hr);
+		m->h = m->dh = m->dfruit = m->dfruit_rms = NAN;
+		for (int b = 0; b < m->nbody; b++)
+			m->hb[b] = NAN;
+		m->iter = fc_flow_iterations(f);
+		return FC_OK;
+	}
+	FC_TRY(st);
+	int n = hr->nbody;
+	double dmax = NAN, s2 = 0;
+	int ns = 0;
+	for (int b = 0; b < n; b++) {
+		double h1 = hr->body[b].h, h0 = m->hb[b];
+		if (!isfinite(h0) || !(fabs(h1) > 0))
+			continue;
+		double d = fabs(h1 - h0) / fabs(h1);
+		if (!(d <= dmax))
+			dmax = d;
+		s2 += d * d;
+		ns++;
+	}
+	m->dh = isfinite(m->h) && fabs(hr->h_mean) > 0 ?
+	                fabs(hr->h_mean - m->h) / fabs(hr->h_mean) : (double)NAN;
+	m->dfruit = ns ? dmax : (double)NAN;
+	m->dfruit_rms = ns ? sqrt(s2 / ns) : (double)NAN;
+	m->h = hr->h_mean;
+	m->iter = fc_flow_iterations(f);
+	m->nchk++;
+	for (int b = 0; b < n; b++)
+		m->hb[b] = hr->body[b].h;
+	fc_heat_result_destroy(&m->hr);
+	m->hr = hr;
+	double wall = fc_time_now() - t0;
+	fc_log(FC_LOG_DEBUG, "h check at iteration %d: h %.6g, change %.3g, "
+	       "fruit %.3g (%d heat iterations, %.1f s)", m->iter, m->h, m->dh,
+	       m->dfruit, hr->iterations, wall);
+	if (g->rank == 0) {
+		double *row = fc_malloc((size_t)m->rows.width, sizeof *row);
+		if (!row) {
+			st = FC_FAIL(FC_ERR_NOMEM, "h monitor: out of memory");
+		} else {
+			double head[HM_COLS] = {m->iter, m->h, m->dh, m->dfruit,
+			                        m->dfruit_rms, hr->iterations, wall};
+			memcpy(row, head, sizeof head);
+			for (int b = 0; b < n; b++)
+				row[HM_COLS + b] = m->hb[b];
+			st = hm_rows_add(&m->rows, row);
+			fc_free(row);
+		}
+		if (st == FC_OK)
+			st = hm_rows_write(&m->rows, hr, m->path);
+	}
+	if (fc_grid_any(g, st != FC_OK))
+		return st != FC_OK ? st :
+		       FC_FAIL(FC_ERR_IO, "%s: rank 0 could not write it", m->path);
+	return FC_OK;
+}
+
+/* The monitor: the last check's mean h, a new check every `every`
+ * iterations. NAN before the first, so that no window counts as steady
+ * before two checks. */
+static double mon_h(void *user, fc_flow *f)
+{
+	run_ctx *c = user;
+	h_monitor *m = &c->hm;
+	int it = fc_flow_iterations(f);
+	if (m->st == FC_OK && it > 0 && it % m->every == 0 && it != m->iter)
+		m->st = h_monitor_check(m, f);
+	return m->h;
+}
+
 static fc_status on_iteration(void *user, fc_flow *f, const fc_flow_iter *it)
 {
 	(void)f;
 	run_ctx *c = user;
+	FC_TRY(c->hm.st);
 	c->dmon = it->dmon;
 	char extra[320];
 	double r = fmax(fmax(it->res[0], it->res[1]), fmax(it->res[2], it->res[3]));
@@ -541,12 +768,15 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	 * none. The earlier form of the stamps (everything hashed) is still
 	 * recognised, so that a run folder written before resumes. */
 	/* The wall distance of the scalar cut links acts on heat and vapour
-	 * alone: a heat input, out of the flow's hash */
-	const char *heat_only = "ib.scalar_wall";
+	 * alone: a heat input, out of the flow's hash; the h monitor is a
+	 * stopping control (in hs where it is on) */
+	const char *heat_only = "ib.scalar_wall,study.h_monitor";
 	uint64_t hf_old = fc_params_hash_skip(&ph, "study,grid,flow,turb,ib",
 	                                      heat_only);
 	fc_params pq = ph;
 	uint64_t hs = flow_stop_controls(&pq.flow);
+	if (p.study.h_monitor)
+		hs = fc_hash_str(hs, "study.h_monitor");
 	pq.flow.write_every = pq.flow.restart_every = 0;
 	pq.flow.memory_limit = 0;
 	uint64_t hf = fc_params_hash_skip(&pq, "study,grid,flow,turb,ib",
@@ -590,8 +820,9 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		fc_error_clear();
 	unlink(metrics);
 	if (!resume) {
-		const char *old[] = {"state.fcs", "residuals.tsv", "metrics.tsv"};
-		for (int q = 0; q < 3; q++) {
+		const char *old[] = {"state.fcs", "residuals.tsv", "metrics.tsv",
+		                     "h-checks.tsv"};
+		for (int q = 0; q < 4; q++) {
 			snprintf(path, sizeof path, "%s/%s", r->dir, old[q]);
 			unlink(path);
 		}
@@ -607,6 +838,8 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	fc_turb *tb = NULL;
 	fc_heat_result *hr = NULL;
 	double *nodes[3] = {NULL, NULL, NULL};
+	run_ctx c;
+	memset(&c, 0, sizeof c);
 	fc_status st = FC_OK;
 	double t0 = fc_time_now();
 	FC_TRY_GOTO(st, fc_scene_read(scene_path, &sc), done);
@@ -659,6 +892,9 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	fo.extra_bytes_per_cell = fc_heat_bytes_per_cell(&ho) +
 	                          fc_turb_bytes_per_cell(&to) +
 	                          fc_ib_bytes_per_cell();
+	/* the h monitor keeps a velocity copy and the last check's T */
+	if (p.study.h_monitor)
+		fo.extra_bytes_per_cell += 4 * sizeof(double);
 	FC_TRY_GOTO(st, fc_grid_create(&go, &g), done);
 	r->cells = fc_grid_global_cells(g);
 	if (g->rank == 0)
@@ -679,12 +915,12 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		int wb = 0;
 		for (int b = 0; b < sc->n; b++) {
 			const fc_scene_body *bd = &sc->body[b];
-			const double c[3] = {bd->c.x, bd->c.y, bd->c.z};
+			const double cb[3] = {bd->c.x, bd->c.y, bd->c.z};
 			const double lo[3] = {pkg->lo.x, pkg->lo.y, pkg->lo.z};
 			const double hi[3] = {pkg->hi.x, pkg->hi.y, pkg->hi.z};
 			for (int a = 1; a < 3; a++) {
-				double e = fmax(lo[a] - (c[a] - bd->radius),
-				                c[a] + bd->radius - hi[a]);
+				double e = fmax(lo[a] - (cb[a] - bd->radius),
+				                cb[a] + bd->radius - hi[a]);
 				if (e > worst) {
 					worst = e;
 					wb = bd->id;
@@ -726,8 +962,6 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 			FC_TRY_GOTO(st, fc_turb_attach_ib(tb, ib), done);
 	}
 
-	run_ctx c;
-	memset(&c, 0, sizeof c);
 	c.p = &p;
 	c.r = r;
 	c.sp = sp;
@@ -745,10 +979,79 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	            done);
 	fc_flow_hooks hk = {&c, NULL, NULL, on_iteration};
 	FC_TRY_GOTO(st, fc_flow_add_hooks(f, &hk), done);
+	/* heat and vapour on the converged flow, and the h monitor's checks */
+	if (tb && p.turb.immersed_walls) {
+		ho.wall_gamma = fc_turb_ib_wall_gamma;
+		ho.wall_user = tb;
+	}
+	h_monitor *hmon = &c.hm;
+	hmon->h = hmon->dh = hmon->dfruit = hmon->dfruit_rms = NAN;
+	hmon->iter = -1;
+	if (p.study.h_monitor) {
+		hmon->every = fo.monitor_window;
+		hmon->ib = ib;
+		hmon->ho = ho;
+		hmon->ho.vapour = 0;
+		hmon->ho.quiet = 1;
+		/* a check measures changes of 1e-4 and more: the heat flow's
+		 * own test (heat.flux_tol) decides, the residual need not fall
+		 * to the final solve's round-off floor */
+		hmon->ho.tol = fmax(ho.tol, 1e-6);
+		/* warm-started from the last check, whose field is close: the
+		 * heat flows sampled every 2 iterations instead of 10 (the
+		 * quick box: 1.4-2.3 s a check against 3.6-3.9 s, the mean h
+		 * the same to 1e-5) */
+		hmon->ho.q_every = 2;
+		hmon->ho.monitor = NULL;
+		hmon->nbody = fc_ib_body_count(ib);
+		hmon->hb = fc_malloc((size_t)hmon->nbody + 1, sizeof *hmon->hb);
+		for (int a = 0; a < 3; a++)
+			hmon->usave[a] = fc_malloc(g->ntot, sizeof(double));
+		FC_CHECK_GOTO(st, hmon->hb && hmon->usave[0] && hmon->usave[1] &&
+		                          hmon->usave[2],
+		              FC_ERR_NOMEM, done, "h monitor: out of memory");
+		for (int b = 0; b < hmon->nbody; b++)
+			hmon->hb[b] = NAN;
+		hmon->rows.width = HM_COLS + hmon->nbody;
+		snprintf(hmon->path, sizeof hmon->path, "%s/h-checks.tsv", r->dir);
+		FC_TRY_GOTO(st, fc_flow_add_monitor(f, "h_mean", mon_h, &c), done);
+	}
 	if (resume) {
 		FC_TRY_GOTO(st, fc_flow_read_state(f, state), done);
 		fc_log(FC_LOG_INFO, "%s: resuming at iteration %d", r->dir,
 		       fc_flow_iterations(f));
+	}
+	if (hmon->every > 0) {
+		/* the checks of a resumed run up to its state's iteration: the
+		 * monitor goes on from the last */
+		int n = 0;
+		if (g->rank == 0) {
+			if (resume)
+				hm_rows_read(&hmon->rows, hmon->path, fc_flow_iterations(f));
+			else
+				unlink(hmon->path);
+			n = hmon->rows.nrow;
+		}
+		fc_grid_bcast(g, &n, sizeof n);
+		if (n > 0) {
+			int w = hmon->rows.width;
+			double *last = fc_malloc((size_t)w, sizeof *last);
+			FC_CHECK_GOTO(st, last, FC_ERR_NOMEM, done,
+			              "h monitor: out of memory");
+			if (g->rank == 0)
+				memcpy(last, hmon->rows.v + (size_t)(n - 1) * w,
+				       (size_t)w * sizeof *last);
+			fc_grid_bcast(g, last, (size_t)w * sizeof *last);
+			hmon->iter = (int)last[0];
+			hmon->h = last[1];
+			hmon->dh = last[2];
+			hmon->dfruit = last[3];
+			hmon->dfruit_rms = last[4];
+			memcpy(hmon->hb, last + HM_COLS,
+			       (size_t)hmon->nbody * sizeof *hmon->hb);
+			hmon->nchk = n;
+			fc_free(last);
+		}
 	}
 	fc_flow_stats fs;
 	memset(&fs, 0, sizeof fs);
@@ -788,11 +1091,12 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		        "rerun with a larger one to continue", r->dir,
 		        fo.max_iter);
 
-	/* heat and vapour on the converged flow */
-	if (tb && p.turb.immersed_walls) {
-		ho.wall_gamma = fc_turb_ib_wall_gamma;
-		ho.wall_user = tb;
-	}
+	/* heat and vapour on the converged flow (from the inlet temperature:
+	 * the same figures with the h monitor and without) */
+	r->h_checks = hmon->nchk;
+	r->h_change = hmon->dh;
+	r->h_fruit_change = hmon->dfruit;
+	FC_TRY_GOTO(st, hmon->st, done);
 	ho.monitor = on_heat_iteration;
 	ho.monitor_user = &c;
 	FC_TRY_GOTO(st, fc_heat_solve(f, ib, &ho, &hr), done);
@@ -877,6 +1181,7 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	r->done = 1;
 done:
 	fc_heat_result_destroy(&hr);
+	h_monitor_free(&c.hm);
 	fc_turb_destroy(&tb);
 	fc_ib_destroy(&ib);
 	fc_flow_destroy(&f);

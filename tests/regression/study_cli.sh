@@ -38,6 +38,14 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
 	  m = $c["h_lm_W_m2K"]; x = -l * log(1 - e)
 	  if (!(m >= h) || (m - x) > 1e-3 * x || (x - m) > 1e-3 * x) exit 1 }' run/results.csv ||
 	fail "results.csv: h_avg above its first-law limit, air_effectiveness not h_avg/h_limit in (0, 1), or h_lm not h_limit ln(1/(1 - e)) >= h_avg"
+# the h monitor: the heat solved every flow.monitor_window (20) iterations
+# of the 150, its figures in results.csv
+[ "$(grep -c '^[0-9]' run/cfd/fruit-2/h-checks.tsv)" -eq 7 ] ||
+	fail "h-checks.tsv: 7 checks expected in 150 iterations"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+	{ if ($c["h_checks"] != 7 || !($c["h_change"] >= 0) ||
+	      !($c["h_fruit_change"] >= 0)) exit 1 }' run/results.csv ||
+	fail "results.csv: h_checks 7 and the h changes expected"
 grep -q "Table 1" run/report.md || fail "report.md: no Table 1"
 grep -q "141.2" run/report.md || fail "report.md: the seed's values are missing"
 grep -q "<table" run/report.html || fail "report.html: no table"
@@ -88,6 +96,15 @@ grep -q "resuming at iteration" killerr.txt || { cat killerr.txt; fail "did not 
 grep -q "pack: current, skipped" killerr.txt || fail "packing redone after the kill"
 [ -s kill/cfd/fruit-2/metrics.tsv ] || fail "resumed run has no metrics"
 grep -q "^iterations	400" kill/cfd/fruit-2/metrics.tsv || fail "resumed run did not reach max_iter"
+# the h checks went on across the kill: every 20 iterations, each once;
+# the last, on the final flow, is the final solve's h (to the checks'
+# looser heat tolerance)
+awk -F'\t' '/^[0-9]/ { n++; if ($1 != 20 * n) exit 1 } END { exit n != 20 }' \
+	kill/cfd/fruit-2/h-checks.tsv || { cat kill/cfd/fruit-2/h-checks.tsv; fail "h-checks.tsv: not one check every 20 iterations to 400 across the kill"; }
+hl=$(awk -F'\t' '/^[0-9]/ { h = $2 } END { print h }' kill/cfd/fruit-2/h-checks.tsv)
+ha=$(awk '$1 == "h_avg" { print $2 }' kill/cfd/fruit-2/metrics.tsv)
+awk -v a="$hl" -v b="$ha" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-4 * b) }' ||
+	fail "the last h check ($hl) is not the final h ($ha) on the same flow"
 
 # 4b. SIGINT during the spheres' run: exit 130, the interrupted run keeps
 # its state, and the report shows the run done (apples) without the other

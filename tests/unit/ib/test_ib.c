@@ -269,6 +269,38 @@ static void heat_run(fc_flow *f, const fc_ib *ib, const double *tw,
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, hr));
 }
 
+/* The heat flows' sampling interval (fc_heat_opts.q_every): a solve warm-
+ * started from the converged field stops after 3 iterations when they are
+ * sampled every iteration, after 30 at the default 10, with the same heat
+ * flow; a solve from the inlet temperature gives it too. */
+static void test_heat_q_every(void **state)
+{
+	(void)state;
+	fc_grid *g;
+	fc_flow *f;
+	fc_ib *ib;
+	conduction_sphere(&g, &f, &ib);
+	fc_heat_opts ho;
+	conduction_opts(&ho, 1e-10, 1e-9);
+	ho.vapour = 0;
+	fc_heat_result *h0, *h10, *h1;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h0));
+	ho.t_start = h0->T;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h10));
+	ho.q_every = 1;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h1));
+	assert_true(h10->iterations >= 29);
+	assert_true(h1->iterations <= 3);
+	FC_ASSERT_CLOSE(h10->q, h0->q, 1e-8, 0);
+	FC_ASSERT_CLOSE(h1->q, h0->q, 1e-8, 0);
+	fc_heat_result_destroy(&h0);
+	fc_heat_result_destroy(&h10);
+	fc_heat_result_destroy(&h1);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 static void test_heat_wall_pattern(void **state)
 {
 	(void)state;
@@ -579,6 +611,7 @@ int main(void)
 		cmocka_unit_test(test_touching),
 		cmocka_unit_test(test_psat),
 		cmocka_unit_test(test_heat_wall_pattern),
+		cmocka_unit_test(test_heat_q_every),
 		cmocka_unit_test(test_heat_stop_estimate),
 		cmocka_unit_test(test_heat_krylov),
 		cmocka_unit_test(test_heat_unbalanced_flow),
