@@ -158,6 +158,14 @@ static fc_status read_columns(const char *path, int maxc, double **v,
 	int cap = 0;
 	fc_status st = FC_OK;
 	while (fgets(line, sizeof line, fp)) {
+		/* a line longer than the buffer: its first columns are here,
+		 * the rest is passed over (no second row from its tail) */
+		size_t len = strlen(line);
+		if (len && line[len - 1] != '\n') {
+			int ch;
+			while ((ch = fgetc(fp)) != EOF && ch != '\n')
+				;
+		}
 		char *c = line;
 		while (*c == ' ' || *c == '\t')
 			c++;
@@ -402,6 +410,63 @@ static fc_status fig_residuals(fc_report *rep, const fc_study_cfd *r,
 		}
 	}
 done:
+	fc_free(v);
+	return st;
+}
+
+/* The h monitor's checks (h-checks.tsv): the relative change of the mean
+ * h, and the largest and RMS change of the fruit's h, against iteration. */
+static fc_status fig_h_checks(fc_report *rep, const fc_study_cfd *r,
+                              const fc_params *p, const char *out)
+{
+	char path[4300];
+	snprintf(path, sizeof path, "%s/h-checks.tsv", r->dir);
+	if (!fc_path_exists(path))
+		return FC_OK;
+	double *v;
+	int nr, nc;
+	FC_TRY(read_columns(path, 5, &v, &nr, &nc));
+	fc_status st = FC_OK;
+	double *col = NULL;
+	if (nr < 3 || nc < 5)
+		goto done;
+	col = fc_malloc((size_t)(4 * nr), sizeof *col);
+	FC_CHECK_GOTO(st, col, FC_ERR_NOMEM, done, "out of memory");
+	/* the first check has no change; a failed check none either */
+	int n = 0;
+	for (int k = 0; k < nr; k++) {
+		const double *row = v + (size_t)k * nc;
+		if (!(row[2] >= 0 && row[3] >= 0 && row[4] >= 0))
+			continue;
+		col[n] = row[0];
+		for (int c = 0; c < 3; c++)
+			col[(size_t)(c + 1) * nr + n] = fmax(row[2 + c], 1e-12);
+		n++;
+	}
+	if (n < 2)
+		goto done;
+	const char *names[3] = {"mean h", "largest of a fruit", "RMS over fruit"};
+	fc_fig_series ser[3];
+	for (int c = 0; c < 3; c++)
+		ser[c] = (fc_fig_series){n, col, col + (size_t)(c + 1) * nr,
+		                         names[c], 0};
+	char base[4300], title[128], png[160], cap[240];
+	snprintf(png, sizeof png, "figures/h-checks-%s-%g", r->geometry, r->rate);
+	snprintf(base, sizeof base, "%s/%s", out, png);
+	snprintf(title, sizeof title, "Change of h between checks, %s, %g l/(kg s)",
+	         fc_study_label(p, r->geometry), r->rate);
+	fc_fig_opts o = {title, "iteration", "relative change over the window",
+	                 1, 0, 0, 0, 0, 0, 0};
+	FC_TRY_GOTO(st, fc_fig_lines(base, &o, ser, 3), done);
+	strcat(png, ".png");
+	snprintf(cap, sizeof cap, "The h monitor (%s, %g l/(kg s)): how much the "
+	                          "mean h and the fruit's h still moved between "
+	                          "two heat solves on the flow, "
+	                          "`flow.monitor_window` iterations apart.",
+	         fc_study_label(p, r->geometry), r->rate);
+	st = fc_report_figure(rep, png, cap);
+done:
+	fc_free(col);
 	fc_free(v);
 	return st;
 }
@@ -856,6 +921,11 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 			if (r)
 				FC_TRY_GOTO(st, fig_residuals(rep, r, p, out), done);
 		}
+		for (int gq = 0; gq < 2; gq++) {
+			const fc_study_cfd *r = find_run(s, geo[gq], rate, 0);
+			if (r)
+				FC_TRY_GOTO(st, fig_h_checks(rep, r, p, out), done);
+		}
 	}
 	FC_TRY_GOTO(st,
 	            fc_report_text(rep,
@@ -866,7 +936,9 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 	                           "pressure, viscosity for ParaView; "
 	                           "`surfaces.vtp`: q and h on every fruit "
 	                           "triangle; `fruit.csv`: per-fruit table; "
-	                           "`residuals.tsv`: the convergence history.\n"
+	                           "`residuals.tsv`: the convergence history; "
+	                           "`h-checks.tsv`: the h monitor's checks, "
+	                           "each fruit's h among them.\n"
 	                           "- `pack/`: the packing (`scene.fcs`, "
 	                           "`packing.csv`, `packed.stl`, `packing.vtp`).\n"
 	                           "- `run.log`: the log of every run of the "

@@ -18,7 +18,8 @@ for f in case.used.ini run.log results.csv report.md report.html \
          cfd/fruit-2/metrics.tsv cfd/fruit-2/surfaces.vtp cfd/fruit-2/fruit.csv \
          cfd/fruit-2/residuals.tsv cfd/spheres-2/metrics.tsv \
          figures/h-distribution-2.png figures/h-distribution-2.svg \
-         figures/section-fruit-2-1.png figures/residuals-spheres-2.png; do
+         figures/section-fruit-2-1.png figures/residuals-spheres-2.png \
+         cfd/fruit-2/h-checks.tsv figures/h-checks-fruit-2.png; do
 	[ -s "run/$f" ] || fail "run/$f missing"
 done
 head -1 run/results.csv | grep -q "^airflow_l_per_kg_s,geometry,dp_box_Pa,dp_fruit_Pa,h_avg_W_m2K" ||
