@@ -262,7 +262,7 @@ static void hm_rows_read(hm_rows *t, const char *path, int upto)
 	fclose(fp);
 	fc_free(row);
 	if (bad) {
-		FC_WARN("%s:%d: not a row of %d checks values; the checks start "
+		FC_WARN("%s:%d: expected a row of %d numbers; the h checks start "
 		        "again", path, bad, t->width);
 		t->nrow = 0;
 	}

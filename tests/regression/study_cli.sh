@@ -127,10 +127,17 @@ grep -q "^2,spheres," kill/results.csv && fail "partial results.csv has the inte
 grep -q "braeburn" kill/report.md || fail "partial report.md lacks the apples"
 
 # 4c. a run stopped at flow.max_iter continues from its state when the cap
-# is raised (the stopping controls are not inputs of the flow's state)
+# is raised (the stopping controls are not inputs of the flow's state); a
+# damaged h-checks.tsv is named with its line, and the checks start again
+printf '20\tbad\n' >> kill/cfd/fruit-2/h-checks.tsv
+bad_line=$(wc -l < kill/cfd/fruit-2/h-checks.tsv)
 "$bin" run tiny.ini --out kill --set flow.max_iter=450 --set flow.tol=1e-12 \
 	--set flow.monitor_tol=1e-14 --set study.geometries=fruit > more.txt 2> moreerr.txt ||
 	{ cat moreerr.txt; fail "raised max_iter"; }
+grep -q "h-checks.tsv:$bad_line: expected a row of" moreerr.txt ||
+	{ cat moreerr.txt; fail "a damaged h-checks.tsv was not named with its line"; }
+[ "$(grep -c '^[0-9]' kill/cfd/fruit-2/h-checks.tsv)" -eq 2 ] ||
+	fail "h-checks.tsv: the checks did not start again (420 and 440)"
 grep -q "fruit-2: resuming at iteration 400" moreerr.txt ||
 	{ cat moreerr.txt; fail "a raised flow.max_iter did not resume the stored flow"; }
 grep -q "^iterations	450" kill/cfd/fruit-2/metrics.tsv || fail "the resumed run did not reach the new cap"
