@@ -641,7 +641,8 @@ again:
 		              "heat: the scalar solve gave NaN at iteration %d", it);
 		/* the normalised residual alone stops too early where diffusion
 		 * dominates (a closed corner of a box): also require the heat
-		 * and vapour flows of the fruit to stay put over 10 iterations */
+		 * and vapour flows of the fruit to stay put, sampled every
+		 * q_every iterations (10 by default) */
 		if ((it + 1) % qe == 0) {
 			if (o->monitor && (it + 1) % 10 == 0)
 				o->monitor(o->monitor_user, it + 1, o->max_iter, rt, rv);

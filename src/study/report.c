@@ -368,16 +368,46 @@ done:
 	return st;
 }
 
+/* The first `maxc` columns of a run's table `name` (residuals.tsv,
+ * h-checks.tsv); none (*nrow = 0) where the run has no such file. */
+static fc_status read_run_table(const fc_study_cfd *r, const char *name,
+                                int maxc, double **v, int *nrow, int *ncol)
+{
+	char path[4300];
+	snprintf(path, sizeof path, "%s/%s", r->dir, name);
+	*v = NULL;
+	*nrow = *ncol = 0;
+	if (!fc_path_exists(path))
+		return FC_OK;
+	return read_columns(path, maxc, v, nrow, ncol);
+}
+
+/* A convergence history of a run against the iteration, on a logarithmic
+ * axis, as figures/STEM-GEOMETRY-RATE and a figure of the report; `what`
+ * heads the title, the caption is `cap`. */
+static fc_status fig_history(fc_report *rep, const fc_study_cfd *r,
+                             const fc_params *p, const char *out,
+                             const char *stem, const char *what,
+                             const char *ylabel, const fc_fig_series *ser,
+                             int ns, const char *cap)
+{
+	char base[4300], title[160], png[160];
+	snprintf(png, sizeof png, "figures/%s-%s-%g", stem, r->geometry, r->rate);
+	snprintf(base, sizeof base, "%s/%s", out, png);
+	snprintf(title, sizeof title, "%s, %s, %g l/(kg s)", what,
+	         fc_study_label(p, r->geometry), r->rate);
+	fc_fig_opts o = {title, "iteration", ylabel, 1, 0, 0, 0, 0, 0, 0};
+	FC_TRY(fc_fig_lines(base, &o, ser, ns));
+	strcat(png, ".png");
+	return fc_report_figure(rep, png, cap);
+}
+
 static fc_status fig_residuals(fc_report *rep, const fc_study_cfd *r,
                                const fc_params *p, const char *out)
 {
-	char path[4300];
-	snprintf(path, sizeof path, "%s/residuals.tsv", r->dir);
-	if (!fc_path_exists(path))
-		return FC_OK;
 	double *v;
 	int nr, nc;
-	FC_TRY(read_columns(path, 5, &v, &nr, &nc));
+	FC_TRY(read_run_table(r, "residuals.tsv", 5, &v, &nr, &nc));
 	fc_status st = FC_OK;
 	if (nr >= 2 && nc >= 5) {
 		double *col = fc_malloc((size_t)(5 * nr), sizeof *col);
@@ -390,24 +420,13 @@ static fc_status fig_residuals(fc_report *rep, const fc_study_cfd *r,
 		for (int c = 0; c < 4; c++)
 			ser[c] = (fc_fig_series){nr, col, col + (size_t)(c + 1) * nr,
 			                         names[c], 0};
-		char base[4300], title[128], png[160];
-		snprintf(png, sizeof png, "figures/residuals-%s-%g", r->geometry,
-		         r->rate);
-		snprintf(base, sizeof base, "%s/%s", out, png);
-		snprintf(title, sizeof title, "Residuals, %s, %g l/(kg s)",
+		char cap[160];
+		snprintf(cap, sizeof cap, "Residual history of the flow solve (%s, "
+		                          "%g l/(kg s)).",
 		         fc_study_label(p, r->geometry), r->rate);
-		fc_fig_opts o = {title, "iteration", "normalised residual", 1, 0, 0,
-		                 0, 0, 0, 0};
-		st = fc_fig_lines(base, &o, ser, 4);
+		st = fig_history(rep, r, p, out, "residuals", "Residuals",
+		                 "normalised residual", ser, 4, cap);
 		fc_free(col);
-		if (st == FC_OK) {
-			strcat(png, ".png");
-			char cap[160];
-			snprintf(cap, sizeof cap, "Residual history of the flow solve (%s, "
-			                          "%g l/(kg s)).",
-			         fc_study_label(p, r->geometry), r->rate);
-			st = fc_report_figure(rep, png, cap);
-		}
 	}
 done:
 	fc_free(v);
@@ -419,13 +438,9 @@ done:
 static fc_status fig_h_checks(fc_report *rep, const fc_study_cfd *r,
                               const fc_params *p, const char *out)
 {
-	char path[4300];
-	snprintf(path, sizeof path, "%s/h-checks.tsv", r->dir);
-	if (!fc_path_exists(path))
-		return FC_OK;
 	double *v;
 	int nr, nc;
-	FC_TRY(read_columns(path, 5, &v, &nr, &nc));
+	FC_TRY(read_run_table(r, "h-checks.tsv", 5, &v, &nr, &nc));
 	fc_status st = FC_OK;
 	double *col = NULL;
 	if (nr < 3 || nc < 5)
@@ -450,21 +465,14 @@ static fc_status fig_h_checks(fc_report *rep, const fc_study_cfd *r,
 	for (int c = 0; c < 3; c++)
 		ser[c] = (fc_fig_series){n, col, col + (size_t)(c + 1) * nr,
 		                         names[c], 0};
-	char base[4300], title[128], png[160], cap[240];
-	snprintf(png, sizeof png, "figures/h-checks-%s-%g", r->geometry, r->rate);
-	snprintf(base, sizeof base, "%s/%s", out, png);
-	snprintf(title, sizeof title, "Change of h between checks, %s, %g l/(kg s)",
-	         fc_study_label(p, r->geometry), r->rate);
-	fc_fig_opts o = {title, "iteration", "relative change over the window",
-	                 1, 0, 0, 0, 0, 0, 0};
-	FC_TRY_GOTO(st, fc_fig_lines(base, &o, ser, 3), done);
-	strcat(png, ".png");
+	char cap[240];
 	snprintf(cap, sizeof cap, "The h monitor (%s, %g l/(kg s)): how much the "
 	                          "mean h and the fruit's h still moved between "
 	                          "two heat solves on the flow, "
 	                          "`flow.monitor_window` iterations apart.",
 	         fc_study_label(p, r->geometry), r->rate);
-	st = fc_report_figure(rep, png, cap);
+	st = fig_history(rep, r, p, out, "h-checks", "Change of h between checks",
+	                 "relative change over the window", ser, 3, cap);
 done:
 	fc_free(col);
 	fc_free(v);
