@@ -75,6 +75,13 @@ typedef struct fc_ib_opts {
 	                         the cell's fluid part along the link,
 	                         fc_ib_centroid_theta(); 0: to the cell centre
 	                         (Shortley–Weller) */
+	int wall_floor;     /**< with a wall law on the momentum cut links
+	                         (fc_ib_set_wall_viscosity): 1 (default) a
+	                         link keeps at least its laminar coefficient,
+	                         whose face viscosity carries the eddy
+	                         viscosity; 0: the wall law alone (right on
+	                         the immersed channel, diverges on the quick
+	                         study: docs/turb.md) */
 } fc_ib_opts;
 
 /** The wall fraction of a scalar cut link measured to the centroid of the

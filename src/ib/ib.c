@@ -70,6 +70,7 @@ void fc_ib_opts_default(fc_ib_opts *o)
 	o->sharp = 1;
 	o->theta_min = 0.02;
 	o->band = 0;
+	o->wall_floor = 1;
 	o->sphere_level = 4;
 	o->min_hole_cells = 3;
 	o->fill_pockets = 1;
@@ -1003,13 +1004,29 @@ static fc_status momentum_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		double U = sqrt(ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]);
 		double y = m->theta * m->L;
 		double muw = ib->wfn(ib->wuser, m->body, y, U);
-		/* never below the laminar link (whose face viscosity carries
-		 * the eddy viscosity of the cells around): the wall law adds
-		 * the shear the link misses where the first node lies in the
-		 * buffer or log layer */
-		double G = fmax(muw * m->A / y, a / m->theta);
+		/* with wall_floor (the default): never below the laminar link
+		 * (whose face viscosity carries the eddy viscosity of the
+		 * cells around), the wall law adding the shear the link misses
+		 * where the first node lies in the buffer or log layer; without
+		 * it the wall law alone (docs/turb.md, channel-immersed) */
+		double G = muw * m->A / y;
+		if (ib->o.wall_floor)
+			G = fmax(G, a / m->theta);
 		m->muw = G * y / m->A;
-		eq->ap[P] += G - a;
+		if (ib->o.wall_floor) {
+			eq->ap[P] += G - a;
+		} else {
+			/* the diagonal keeps at least the sum of the other links
+			 * plus the wall's: early on, a net inflow into the
+			 * control volume leaves a_P below the sum of the links,
+			 * and taking a larger laminar link off it made it
+			 * negative (a NaN in the first iteration); inactive once
+			 * the flow conserves mass, where a_P is that sum */
+			double so = 0;
+			for (int q = 0; q < 6; q++)
+				so += eq->an[q][P];
+			eq->ap[P] = fmax(eq->ap[P] + G - a, so + G);
+		}
 	}
 	return FC_OK;
 }

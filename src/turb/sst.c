@@ -317,8 +317,10 @@ fc_status fc_turb_update(fc_turb *t)
 		}
 		double U = sqrt(U2);
 		/* a centre on the surface (within round-off) would give an
-		 * infinite viscous omega: bound y by a hundredth of the cell */
-		double y = fmax(w->dist, 0.01 * g->dx[0][w->i]);
+		 * infinite viscous omega: bound y by a hundredth of the cell's
+		 * smallest width */
+		double hmin = fmin(g->dx[0][w->i], fmin(g->dx[1][w->j], g->dx[2][w->k]));
+		double y = fmax(w->dist, 0.01 * hmin);
 		double ow = 6 * nu / (SST_B1 * y * y);
 		double ut;
 		if (t->o.wall == FC_TURB_WALL_AUTO) {

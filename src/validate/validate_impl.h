@@ -9,6 +9,16 @@
 #include "validate/cases.def"
 #undef FC_CASE
 
+#include <stdlib.h>
+
+/* A development knob of a case: the environment variable `name` as a
+ * number, or `def` when it is unset or empty. */
+static inline double fc_vv_env_double(const char *name, double def)
+{
+	const char *v = getenv(name);
+	return v && *v ? atof(v) : def;
+}
+
 /* A sphere (D = 1, U = 1, rho = 1) in uniform flow, as the sphere cases
  * run it (vv_ib.c): its settings and what it measured. */
 typedef struct fc_vv_sphere fc_vv_sphere;

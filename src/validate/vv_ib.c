@@ -56,12 +56,6 @@ static fc_status axis_nodes(double lo, double hi, double c, double a,
 	return FC_OK;
 }
 
-static double env_double(const char *name, double def)
-{
-	const char *v = getenv(name);
-	return v && *v ? atof(v) : def;
-}
-
 /* Diagnostic: FC_VV_SPHERE_PROFILE=PREFIX writes PREFIX.DhN.tsv: the
  * local Nusselt number q D / (k dT) against the angle from the front
  * stagnation point (flow along +x), area-weighted in 5-degree bands over
@@ -175,7 +169,7 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	fo.bc[0][0].vel[0] = U;
 	fo.bc[0][1].type = FC_BC_OUTLET;
 	fo.init[0] = U;
-	fo.max_iter = (int)env_double("FC_VV_MAXIT", 3000);
+	fo.max_iter = (int)fc_vv_env_double("FC_VV_MAXIT", 3000);
 	fo.tol = 1e-6;
 	fo.monitor_tol = 1e-6;
 	fo.monitor_window = 30;
@@ -186,10 +180,11 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	fc_ib_opts io;
 	fc_ib_opts_default(&io);
 	io.sharp = sc->sharp;
-	io.theta_min = env_double("FC_VV_THETA_MIN", io.theta_min);
-	io.scalar_centroid = (int)env_double("FC_VV_SCALAR_CENTROID",
+	io.theta_min = fc_vv_env_double("FC_VV_THETA_MIN", io.theta_min);
+	io.scalar_centroid = (int)fc_vv_env_double("FC_VV_SCALAR_CENTROID",
 	                                     io.scalar_centroid);
 	io.allow_outside = sc->quarter;
+	io.wall_floor = (int)fc_vv_env_double("FC_VV_WALL_FLOOR", io.wall_floor);
 	FC_TRY_GOTO(s, fc_ib_create_spheres(g, NULL, 1, &cen, &rad, &io, &ib),
 	            done);
 	FC_TRY_GOTO(s, fc_ib_attach(ib, f), done);
@@ -308,10 +303,10 @@ void fc_vv_sphere_defaults(fc_vv_sphere *c, double re, double dh)
 	c->pr = 0.7362;
 	c->dh = dh;
 	c->quarter = 1;
-	c->up = env_double("FC_VV_UP", 5);
-	c->down = env_double("FC_VV_DOWN", 10);
-	c->side = env_double("FC_VV_SIDE", 5);
-	c->growth = env_double("FC_VV_GROWTH", 1.12);
+	c->up = fc_vv_env_double("FC_VV_UP", 5);
+	c->down = fc_vv_env_double("FC_VV_DOWN", 10);
+	c->side = fc_vv_env_double("FC_VV_SIDE", 5);
+	c->growth = fc_vv_env_double("FC_VV_GROWTH", 1.12);
 	c->sharp = 1;
 }
 
@@ -325,11 +320,11 @@ static fc_status sphere_check(fc_vv_report *r, double re, double cd_ref,
 	/* D/h 24 at Re 100 and below; above, the cells scale with the
 	 * boundary layer's thickness ~ D / sqrt(Re) */
 	double dh = 24 * sqrt(fmax(1.0, re / 100));
-	fc_vv_sphere_defaults(&c, re, env_double("FC_VV_SPHERE_DH", dh));
+	fc_vv_sphere_defaults(&c, re, fc_vv_env_double("FC_VV_SPHERE_DH", dh));
 	if (wide) {
-		c.up = env_double("FC_VV_UP", 10);
-		c.down = env_double("FC_VV_DOWN", 20);
-		c.side = env_double("FC_VV_SIDE", 10);
+		c.up = fc_vv_env_double("FC_VV_UP", 10);
+		c.down = fc_vv_env_double("FC_VV_DOWN", 20);
+		c.side = fc_vv_env_double("FC_VV_SIDE", 10);
 	}
 	FC_TRY(fc_vv_sphere_run(&c));
 	fc_log(FC_LOG_INFO, "sphere Re %g: Cd %.4f against the standard drag "
@@ -382,11 +377,11 @@ static fc_status box_package(fc_package **out)
 	fc_package *p;
 	FC_TRY(fc_package_create_preset("open-box", &p));
 	fc_status s = FC_OK;
-	FC_TRY_GOTO(s, fc_package_set_box(p, 0.16, 0.12, 0.10, env_double("FC_VV_BOX_BOARD", 0.004)), fail);
+	FC_TRY_GOTO(s, fc_package_set_box(p, 0.16, 0.12, 0.10, fc_vv_env_double("FC_VV_BOX_BOARD", 0.004)), fail);
 	fc_package_clear_holes(p, -1);
 	const char *holes[] = {"x- circle 60 30 36 36", "x- slot 60 75 80 20",
 	                       "x+ circle 60 30 36 36", "x+ slot 60 75 80 20"};
-	int nh = (int)env_double("FC_VV_BOX_NHOLES", 4);
+	int nh = (int)fc_vv_env_double("FC_VV_BOX_NHOLES", 4);
 	for (int i = 0; i < nh; i++) {
 		int w;
 		fc_hole hl;
@@ -422,7 +417,7 @@ static fc_status box_run(box_case *bc)
 	double rad[5] = {r, r, r, r, r};
 	fc_vec3 cc[5];
 	memcpy(cc, c, sizeof cc);
-	double lift = env_double("FC_VV_BOX_LIFT", 0);
+	double lift = fc_vv_env_double("FC_VV_BOX_LIFT", 0);
 	for (int q = 0; q < 5; q++) {
 		cc[q].z += lift;
 		cc[q].x += lift;
@@ -432,7 +427,7 @@ static fc_status box_run(box_case *bc)
 	double lo = -0.06, hi = 0.24;
 	go.lo[0] = lo;
 	go.len[0] = hi - lo;
-	double mg = env_double("FC_VV_BOX_MARGIN", 0);
+	double mg = fc_vv_env_double("FC_VV_BOX_MARGIN", 0);
 	go.lo[1] = -mg;
 	go.lo[2] = -mg;
 	go.len[1] = 0.12 + 2 * mg;
@@ -446,27 +441,27 @@ static fc_status box_run(box_case *bc)
 	bc->cells = (long)fc_grid_cells(g);
 	fc_flow_opts fo;
 	fc_flow_opts_default(&fo);
-	fo.bc[0][0].vel[0] = env_double("FC_VV_BOX_U", 0.005);
+	fo.bc[0][0].vel[0] = fc_vv_env_double("FC_VV_BOX_U", 0.005);
 	fo.init[0] = 0;
 	fo.max_iter = 2000;
 	fo.tol = 1e-6;
 	fo.monitor_tol = 1e-6;
 	/* SIMPLE with pressure relaxation: SIMPLEC diverges on this vented
 	 * box (jets through one-cell-thick boards), see docs/ib.md */
-	fo.simplec = (int)env_double("FC_VV_BOX_SIMPLEC", 0);
+	fo.simplec = (int)fc_vv_env_double("FC_VV_BOX_SIMPLEC", 0);
 	fo.relax_u = 0.7;
 	fo.relax_p = fo.simplec ? 1.0 : 0.3;
-	if (env_double("FC_VV_BOX_MG", 0) > 0)
+	if (fc_vv_env_double("FC_VV_BOX_MG", 0) > 0)
 		fo.psolver = FC_PSOLVER_MG;
-	fo.max_iter = (int)env_double("FC_VV_MAXIT", 1500);
+	fo.max_iter = (int)fc_vv_env_double("FC_VV_MAXIT", 1500);
 	FC_TRY_GOTO(s, fc_flow_create(g, &fo, &f), done);
 	fc_ib_opts io;
 	fc_ib_opts_default(&io);
-	io.sharp = (int)env_double("FC_VV_SHARP", 1);
-	io.scalar_centroid = (int)env_double("FC_VV_SCALAR_CENTROID",
+	io.sharp = (int)fc_vv_env_double("FC_VV_SHARP", 1);
+	io.scalar_centroid = (int)fc_vv_env_double("FC_VV_SCALAR_CENTROID",
 	                                     io.scalar_centroid);
-	int nsph = (int)env_double("FC_VV_BOX_NSPH", 4);
-	FC_TRY_GOTO(s, fc_ib_create_spheres(g, env_double("FC_VV_BOX_NOPKG", 0) > 0 ? NULL : pkg,
+	int nsph = (int)fc_vv_env_double("FC_VV_BOX_NSPH", 4);
+	FC_TRY_GOTO(s, fc_ib_create_spheres(g, fc_vv_env_double("FC_VV_BOX_NOPKG", 0) > 0 ? NULL : pkg,
 	                                    nsph, cc, rad, &io, &ib), done);
 	fc_ib_counts cn;
 	fc_ib_get_counts(ib, &cn);
@@ -531,7 +526,7 @@ fc_status fc_vv_ib_balance(fc_vv_report *r, const fc_vv_opts *o)
 	(void)o;
 	box_case bc;
 	memset(&bc, 0, sizeof bc);
-	bc.h = env_double("FC_VV_BOX_H", 0.004);
+	bc.h = fc_vv_env_double("FC_VV_BOX_H", 0.004);
 	bc.outdir = r->workdir[0] ? r->workdir : NULL;
 	FC_TRY(box_run(&bc));
 	fc_heat_result *hr = bc.hr;
@@ -562,7 +557,7 @@ fc_status fc_vv_ib_lewis(fc_vv_report *r, const fc_vv_opts *o)
 	(void)o;
 	box_case bc;
 	memset(&bc, 0, sizeof bc);
-	bc.h = env_double("FC_VV_BOX_H", 0.005);
+	bc.h = fc_vv_env_double("FC_VV_BOX_H", 0.005);
 	bc.lewis = 1;
 	FC_TRY(box_run(&bc));
 	fc_heat_result *hr = bc.hr;
@@ -604,7 +599,7 @@ fc_status fc_vv_ib_sphere_offset(fc_vv_report *r, const fc_vv_opts *o)
 	(void)o;
 	/* D/h 15: at D/h 10 a true half-cell shift moves Nu by 2.9 % (see
 	 * docs/validation.md) */
-	double dh = env_double("FC_VV_OFFSET_DH", 15);
+	double dh = fc_vv_env_double("FC_VV_OFFSET_DH", 15);
 	const double shifts[3][3] = {{0, 0, 0}, {0.5, 0, 0}, {0.23, 0.41, 0.17}};
 	double cd[3], nu[3];
 	for (int q = 0; q < 3; q++) {
@@ -698,18 +693,18 @@ fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
  * at different y+: Nu against Whitaker on both, and their difference. */
 static fc_status sphere_turbulent(fc_vv_report *r, const double dh[2])
 {
-	const double re = env_double("FC_VV_TURB_RE", 3000);
+	const double re = fc_vv_env_double("FC_VV_TURB_RE", 3000);
 	double nu[2], yp[2], cd[2];
 	for (int q = 0; q < 2; q++) {
 		fc_vv_sphere c;
-		const double dhq = env_double(q ? "FC_VV_TURB_DH1" : "FC_VV_TURB_DH0",
+		const double dhq = fc_vv_env_double(q ? "FC_VV_TURB_DH1" : "FC_VV_TURB_DH0",
 		                              dh[q]);
 		fc_vv_sphere_defaults(&c, re, dhq);
-		c.turb = (int)env_double("FC_VV_TURB_ON", 1);
-		c.wall_ib = (int)env_double("FC_VV_TURB_WALL_IB", 1);
-		c.ti = env_double("FC_VV_TURB_TI", 0.05);
-		c.tl = env_double("FC_VV_TURB_LEN", 0.1);
-		c.off[0] = env_double("FC_VV_TURB_OFFX", 0);
+		c.turb = (int)fc_vv_env_double("FC_VV_TURB_ON", 1);
+		c.wall_ib = (int)fc_vv_env_double("FC_VV_TURB_WALL_IB", 1);
+		c.ti = fc_vv_env_double("FC_VV_TURB_TI", 0.05);
+		c.tl = fc_vv_env_double("FC_VV_TURB_LEN", 0.1);
+		c.off[0] = fc_vv_env_double("FC_VV_TURB_OFFX", 0);
 		FC_TRY(fc_vv_sphere_run(&c));
 		nu[q] = c.nu;
 		yp[q] = c.yplus;

@@ -60,12 +60,52 @@ static void tv_flow_defaults(fc_flow_opts *o, double rho, double mu)
 	o->adi = 1;
 }
 
+/* Geometric node list: from x0 to x1 with the first cell d0 at the x0 end
+ * growing by q (the last cell is stretched to end at x1); returns the
+ * count of cells, nodes into out (capacity cap + 1). */
+static int nodes_grow(double x0, double x1, double d0, double q, double *out,
+                      int cap)
+{
+	int n = 0;
+	double x = x0, d = d0, sg = x1 > x0 ? 1 : -1;
+	out[0] = x0;
+	while (n < cap) {
+		double rest = fabs(x1 - x);
+		if (rest <= 1.5 * d) {
+			out[++n] = x1;
+			break;
+		}
+		x += sg * d;
+		out[++n] = x;
+		d *= q;
+	}
+	return n;
+}
+
 /* ------------------------------------------------------------------ channel */
 
-/* The driving pressure gradient as a body force G [Pa/m] on u. */
+/* The driving pressure gradient as a body force G [Pa/m] on u, on the
+ * length of each u control volume that lies in the fluid: above the
+ * immersed wall at y_w (0 without one; the first fluid node takes the
+ * fluid down to the wall, so that the force per column is G (y_top -
+ * y_w) exactly); nodes inside the body (cls 1) get none. */
 typedef struct body_force {
 	double G;
+	double yw;
+	const unsigned char *cls; /* NULL: no immersed body */
 } body_force;
+
+/* The fluid length of the u control volumes of row j above the wall at
+ * yw (0 in a body's row). */
+static double fluid_len(const fc_grid *g, const unsigned char *cls, int j,
+                        double yw)
+{
+	if (cls && cls[FC_IDX_RAW(g, 0, j, 0)] == 1)
+		return 0;
+	double lo = j > 0 && (!cls || cls[FC_IDX_RAW(g, 0, j - 1, 0)] != 1) ?
+	                    g->x[1][j] : yw;
+	return g->x[1][j + 1] - fmin(lo, g->x[1][j + 1]);
+}
 
 static fc_status body_momentum(void *user, fc_flow *f, fc_flow_eq *eq)
 {
@@ -95,81 +135,177 @@ static fc_status body_momentum(void *user, fc_flow *f, fc_flow_eq *eq)
 		for (int j = eq->lo[1]; j < eq->hi[1]; j++)
 			for (int i = eq->lo[0]; i < eq->hi[0]; i++)
 				eq->b[FC_IDX_RAW(g, i, j, k)] +=
-				        bf->G * dx * g->dx[1][j] * g->dx[2][k];
+				        bf->G * dx * fluid_len(g, bf->cls, j, bf->yw) *
+				        g->dx[2][k];
 	return FC_OK;
 }
 
-/* One channel run: half channel [0, h] with a wall at y = 0 and symmetry
- * at y = h, Re_tau = 395 (u_tau = 1, h = 1, rho = 1), first cell width
- * d0. Reports Cf against Dean and the log law. */
-static fc_status channel_run(fc_vv_report *r, const char *tag, int ny,
-                             double d0, fc_turb_wall wall, double tol_cf,
-                             double tol_log)
+/* One fully developed channel at Re_tau = 395 (u_tau = 1, h = 1, rho = 1):
+ * symmetry at the top, the wall a box side at y = 0 (`yw` = 0) or, when
+ * `yw` > 0, an immersed body below y = yw (a sphere so large that it is
+ * flat across the domain) whose wall laws act on the cut links
+ * (fc_turb_attach_ib, unless `attach` is 0: then the body cells' faces
+ * are grid-aligned walls for the model and the cut links keep their
+ * laminar coefficients, as a study with turb.immersed_walls = no). */
+typedef struct channel_spec {
+	const char *tag;
+	int ny;
+	const double *nodes; /* ny + 1 nodes from y = 0, or NULL */
+	double d0;           /* first cell (nodes NULL) */
+	double yw;
+	int attach;
+	int floor;           /* ib's wall_floor (fc_ib_opts) */
+	fc_turb_wall wall;
+	double tol_cf, tol_log;
+	double yplus;        /* the first fluid centre's expected y+ */
+	double cf;           /* out */
+} channel_spec;
+
+/* The integral of u over [0, l] from a wall where the node at distance
+ * d has the speed U, along Spalding's law through it (Simpson's rule on
+ * 400 intervals; the law is smooth, u+ ~ y+ at the wall). */
+static double wall_law_integral(double d, double l, double U, double nu)
+{
+	double ut = fc_wall_utau(d, U, nu);
+	if (!(ut > 0))
+		return U * l;
+	const int n = 400;
+	double s = 0;
+	for (int q = 0; q <= n; q++) {
+		double y = l * q / n;
+		double w = q == 0 || q == n ? 1 : (q % 2 ? 4 : 2);
+		s += w * ut * fc_wall_uplus(y * ut / nu);
+	}
+	return s * l / (3.0 * n);
+}
+
+/* Cf against Dean and the log law; returns Cf in spec->cf. */
+static fc_status channel_run(fc_vv_report *r, channel_spec *cs)
 {
 	const double h = 1, Ret = 395, nu = 1 / Ret, G = 1;
+	const double yw = cs->yw, top = yw + h;
+	const char *tag = cs->tag;
 	fc_grid_opts go;
 	fc_grid_opts_default(&go);
 	go.n[0] = 2;
-	go.n[1] = ny;
+	go.n[1] = cs->ny;
 	go.n[2] = 1;
 	go.len[0] = 0.2;
-	go.len[1] = h;
+	go.len[1] = top;
 	go.len[2] = 0.1;
-	go.stretch[1] = ny * d0 < 0.999 * h ? ratio_for_first(h, ny, d0) : 1.0;
+	if (cs->nodes)
+		go.nodes[1] = cs->nodes;
+	else
+		go.stretch[1] = cs->ny * cs->d0 < 0.999 * h ?
+		                        ratio_for_first(h, cs->ny, cs->d0) : 1.0;
+	go.nranks = 1;
 	fc_flow_opts fo;
 	tv_flow_defaults(&fo, 1.0, nu);
 	fo.bc[0][0].type = fo.bc[0][1].type = FC_BC_OUTLET;
 	fo.bc[0][0].p = fo.bc[0][1].p = 0;
-	fo.bc[1][0].type = FC_BC_WALL;
+	if (!(yw > 0))
+		fo.bc[1][0].type = FC_BC_WALL;
 	fo.init[0] = 15;
 	/* the flow is x-invariant: convection vanishes, and upwinding keeps the
 	 * deferred correction at the two outlets from feeding x-variations */
 	fo.scheme = FC_SCHEME_UPWIND;
 	tv_run run;
 	memset(&run, 0, sizeof run);
+	fc_ib *ib = NULL;
 	FC_TRY(fc_grid_create(&go, &run.g));
-	fc_status s = fc_flow_create(run.g, &fo, &run.f);
-	if (s != FC_OK) {
+	const fc_grid *g = run.g;
+	if (!g->active) { /* one rank runs it */
 		tv_free(&run);
-		return s;
+		return FC_OK;
 	}
-	body_force bf = {G};
+	fc_status s = fc_flow_create(run.g, &fo, &run.f);
+	body_force bf = {G, yw, NULL};
+	const double R = 1e5; /* the wall's sphere: a sag of 6e-8 h */
+	if (s == FC_OK && yw > 0) {
+		fc_ib_opts io;
+		fc_ib_opts_default(&io);
+		io.allow_outside = 1;
+		io.sphere_level = 1;
+		io.wall_floor = cs->floor;
+		fc_vec3 c = fc_v3(0.1, yw - R, 0.05);
+		if ((s = fc_ib_create_spheres(g, NULL, 1, &c, &R, &io, &ib)) ==
+		    FC_OK)
+			s = fc_ib_attach(ib, run.f);
+		if (s == FC_OK)
+			bf.cls = fc_ib_cell_class(ib);
+	}
 	fc_flow_hooks hk;
 	memset(&hk, 0, sizeof hk);
 	hk.user = &bf;
 	hk.momentum = body_momentum;
 	fc_turb_opts to;
 	fc_turb_opts_default(&to);
-	to.wall = wall;
+	to.wall = cs->wall;
 	to.uref = 15;
 	to.length = 0.1 * h;
-	if ((s = fc_flow_add_hooks(run.f, &hk)) != FC_OK ||
-	    (s = fc_turb_create(run.f, &to, NULL, &run.t)) != FC_OK ||
-	    (s = fc_flow_solve(run.f, &run.st)) != FC_OK) {
+	if (s == FC_OK)
+		s = fc_flow_add_hooks(run.f, &hk);
+	if (s == FC_OK)
+		s = fc_turb_create(run.f, &to, ib ? fc_ib_wall_distance(ib) : NULL,
+		                   &run.t);
+	if (s == FC_OK && ib && cs->attach)
+		s = fc_turb_attach_ib(run.t, ib);
+	if (s == FC_OK)
+		s = fc_flow_solve(run.f, &run.st);
+	if (s != FC_OK) {
 		tv_free(&run);
+		fc_ib_destroy(&ib);
 		return s;
 	}
-	const fc_grid *g = run.g;
 	const double *u = fc_flow_get(run.f, FC_FLOW_U);
-	/* bulk velocity over the column of x-face 1 */
+	/* bulk velocity over the column of x-face 1, each node on the fluid
+	 * length of its control volume (the force's weights); the first
+	 * fluid row, from the wall to its upper face, by the wall law
+	 * through its node (the model's profile there: the node value times
+	 * the length would count a log profile's value at the node for the
+	 * whole cell, 1.7 % of C_f on the coarse cells) */
 	double sum[2] = {0, 0};
+	int first = 1;
 	for (int j = 0; j < g->n[1]; j++) {
-		sum[0] += u[FC_IDX_RAW(g, 1, j, 0)] * g->dx[1][j];
-		sum[1] += g->dx[1][j];
+		double l = fluid_len(g, bf.cls, j, yw);
+		if (!(l > 0))
+			continue;
+		double uj = u[FC_IDX_RAW(g, 1, j, 0)];
+		if (first && cs->wall == FC_TURB_WALL_AUTO)
+			sum[0] += wall_law_integral(g->xc[1][j] - yw, l, uj, nu);
+		else
+			sum[0] += uj * l;
+		first = 0;
+		sum[1] += l;
 	}
-	fc_grid_sum(g, sum, 2);
 	double Ub = sum[0] / sum[1];
 	double Rem = Ub * 2 * h / nu;
-	double tau = G * h; /* force balance */
+	double tau = G * sum[1]; /* force balance: G h */
 	double Cf = tau / (0.5 * Ub * Ub);
 	double Cf_dean = 0.073 * pow(Rem, -0.25);
-	double yp1;
-	double tau_w = fc_turb_side_shear(run.t, 1, 0, &yp1);
+	double yp1 = 0, tau_w = 0;
+	if (!ib) {
+		tau_w = fc_turb_side_shear(run.t, 1, 0, &yp1);
+	} else {
+		/* the first fluid row: its distance to the wall and, with the
+		 * wall laws attached, their u_tau */
+		int nw;
+		const fc_ib_wall_cell *wc = fc_ib_wall_cells(ib, &nw);
+		double ut = 0, d = 0;
+		for (int q = 0; q < nw; q++) {
+			ut += cs->attach ? fc_turb_ib_utau(run.t, wc[q].idx) : 0;
+			d += wc[q].dist;
+		}
+		ut = nw > 0 ? ut / nw : 0;
+		d = nw > 0 ? d / nw : 0;
+		tau_w = ut * ut;
+		yp1 = d * (cs->attach ? ut : 1.0) / nu;
+	}
 	/* log law u+ = ln(y+) / kappa + 5.2 over 30 <= y+ <= 0.3 Re_tau */
 	double dlog = 0;
 	int nlog = 0;
 	for (int j = 0; j < g->n[1]; j++) {
-		double yp = g->xc[1][j] / nu;
+		double yp = (g->xc[1][j] - yw) / nu;
 		if (yp < 30 || yp > 0.3 * Ret + 1e-9)
 			continue;
 		double up = u[FC_IDX_RAW(g, 1, j, 0)];
@@ -180,9 +316,9 @@ static fc_status channel_run(fc_vv_report *r, const char *tag, int ny,
 	/* the profile for a side-by-side comparison with another code
 	 * (bench/channel_openfoam.sh): FC_VV_CHANNEL_PROFILE=PREFIX writes
 	 * PREFIX.TAG.tsv with y and u at the cell centres and the cell
-	 * heights dy, on one rank */
+	 * heights dy */
 	const char *prof = getenv("FC_VV_CHANNEL_PROFILE");
-	if (prof && *prof && g->nranks == 1) {
+	if (prof && *prof) {
 		char path[4096];
 		snprintf(path, sizeof path, "%s.%s.tsv", prof, tag);
 		fc_file pf;
@@ -190,33 +326,38 @@ static fc_status channel_run(fc_vv_report *r, const char *tag, int ny,
 		if (s == FC_OK) {
 			fprintf(pf.fp, "y\tu\tdy\n");
 			for (int j = 0; j < g->n[1]; j++)
-				fprintf(pf.fp, "%.10g\t%.10g\t%.15g\n", g->xc[1][j],
-				        u[FC_IDX_RAW(g, 1, j, 0)], g->dx[1][j]);
+				fprintf(pf.fp, "%.10g\t%.10g\t%.15g\n",
+				        g->xc[1][j] - yw, u[FC_IDX_RAW(g, 1, j, 0)],
+				        g->dx[1][j]);
 			s = fc_file_commit(&pf);
 		}
 		if (s != FC_OK) {
 			tv_free(&run);
+			fc_ib_destroy(&ib);
 			return s;
 		}
 	}
 	char q[96];
 	fc_log(FC_LOG_INFO, "channel %s: %d iterations, Ub %.4f, Re_m %.0f, "
-	                    "y+_1 %.2f", tag, run.st.iterations, Ub, Rem, yp1);
+	                    "Cf %.5f (Dean %.5f), y+_1 %.2f, tau_w %.4f",
+	       tag, run.st.iterations, Ub, Rem, Cf, Cf_dean, yp1, tau_w);
+	cs->cf = Cf;
 	snprintf(q, sizeof q, "%s_Cf", tag);
-	fc_vv_check(r, q, Cf, Cf_dean, tol_cf, FC_VV_REL);
+	fc_vv_check(r, q, Cf, Cf_dean, cs->tol_cf, FC_VV_REL);
 	snprintf(q, sizeof q, "%s_first_cell_yplus", tag);
-	fc_vv_check(r, q, yp1, wall == FC_TURB_WALL_AUTO && d0 > 0.05 ? 40 : 1,
-	            wall == FC_TURB_WALL_AUTO && d0 > 0.05 ? 0.5 : 1.0,
-	            FC_VV_REL);
-	snprintf(q, sizeof q, "%s_wall_shear_vs_force_balance", tag);
-	fc_vv_check(r, q, tau_w, tau, 0.01, FC_VV_REL);
+	fc_vv_check(r, q, yp1, cs->yplus, cs->yplus > 5 ? 0.5 : 1.0, FC_VV_REL);
+	if (!ib || cs->attach) {
+		snprintf(q, sizeof q, "%s_wall_shear_vs_force_balance", tag);
+		fc_vv_check(r, q, tau_w, tau, 0.01, FC_VV_REL);
+	}
 	snprintf(q, sizeof q, "%s_loglaw_max_rel_dev", tag);
-	fc_vv_check(r, q, dlog, 0, tol_log, FC_VV_ABS);
+	fc_vv_check(r, q, dlog, 0, cs->tol_log, FC_VV_ABS);
 	snprintf(q, sizeof q, "%s_loglaw_points", tag);
 	fc_vv_check(r, q, nlog, 1, 0, FC_VV_MIN);
 	snprintf(q, sizeof q, "%s_converged", tag);
 	fc_vv_check(r, q, run.st.converged, 1, 0, FC_VV_MIN);
 	tv_free(&run);
+	fc_ib_destroy(&ib);
 	return FC_OK;
 }
 
@@ -228,36 +369,88 @@ fc_status fc_vv_turb_channel(fc_vv_report *r, const fc_vv_opts *o)
 	/* WIDENED (docs/validation.md): the wall-resolved SST solution itself
 	 * lies 9.4 % below Dean (grid-converged: 9.0 % on 100 cells) and
 	 * 7 % above the log law at y+ ~ 100; the targets were 5 % and 5 % */
-	FC_TRY(channel_run(r, "resolved", 48, 2 * nu, FC_TURB_WALL_AUTO, 0.10,
-	                   0.08));
+	channel_spec res = {"resolved", 48, NULL, 2 * nu, 0, 1, 1,
+	                    FC_TURB_WALL_AUTO, 0.10, 0.08, 1, 0};
+	FC_TRY(channel_run(r, &res));
 	/* coarse: five uniform cells, first centre at y+ = 39.5 */
-	FC_TRY(channel_run(r, "coarse", 5, 0.2, FC_TURB_WALL_AUTO, 0.05, 0.05));
+	channel_spec coarse = {"coarse", 5, NULL, 0.2, 0, 1, 1, FC_TURB_WALL_AUTO,
+	                       0.05, 0.05, 40, 0};
+	FC_TRY(channel_run(r, &coarse));
+	return FC_OK;
+}
+
+/* Nodes of an immersed channel: `nb` cells of width d below the wall,
+ * which lies `frac` of a cell into the next, then cells of width d up
+ * to `m` cells above the wall's cell and growing by q to the top at
+ * y_w + 1; returns the count (out: capacity cap + 1) and y_w. */
+static int imm_nodes(double d, int nb, double frac, int m, double q,
+                     double *yw, double *out, int cap)
+{
+	*yw = (nb + frac) * d;
+	int n = 0;
+	out[0] = 0;
+	for (int j = 1; j <= nb + 1 + m && j < cap; j++)
+		out[++n] = j * d;
+	return n + nodes_grow(out[n], *yw + 1, q > 1 ? d * q : d, q, out + n,
+	                      cap - n);
+}
+
+/* The same channel with its wall immersed at fractions of a cell: Cf
+ * against the grid-aligned wall's on the same cells and against Dean,
+ * for the coarse (y+ 30-50) and the resolved (y+ ~ 1) cells. */
+fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
+{
+	(void)o;
+	const double nu = 1 / 395.0;
+	const double fr[4] = {0.1, 0.35, 0.6, 0.85};
+	/* the study's treatment with turb.immersed_walls = yes; knobs:
+	 * FC_VV_CHANNEL_ATTACH=0 (immersed_walls = no), FC_VV_WALL_FLOOR=0
+	 * (the wall law alone on the momentum links) */
+	const int attach = (int)fc_vv_env_double("FC_VV_CHANNEL_ATTACH", 1);
+	const int floor = (int)fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
+	double ref[2];
+	{
+		channel_spec c = {"aligned_coarse", 5, NULL, 0.2, 0, 1, 1,
+		                  FC_TURB_WALL_AUTO, 0.05, 0.05, 40, 0};
+		FC_TRY(channel_run(r, &c));
+		ref[0] = c.cf;
+		channel_spec f = {"aligned_resolved", 48, NULL, 2 * nu, 0, 1, 1,
+		                  FC_TURB_WALL_AUTO, 0.10, 0.08, 1, 0};
+		FC_TRY(channel_run(r, &f));
+		ref[1] = f.cf;
+	}
+	for (int gr = 0; gr < 2; gr++) {
+		double cmin = 1e30, cmax = -1e30;
+		for (int q = 0; q < 4; q++) {
+			double nodes[256], yw;
+			double d = gr ? 2 * nu : 0.2;
+			int ny = imm_nodes(d, 2, fr[q], gr ? 4 : 0, gr ? 1.12 : 1.0,
+			                   &yw, nodes, 250);
+			char tag[64];
+			snprintf(tag, sizeof tag, "immersed_%s_at%.2f",
+			         gr ? "resolved" : "coarse", fr[q]);
+			/* the first fluid centre: (1.5 - frac) cells from the
+			 * wall when frac > 1/2, else (0.5 - frac) */
+			double dist = (fr[q] < 0.5 ? 0.5 - fr[q] : 1.5 - fr[q]) * d;
+			channel_spec c = {tag, ny, nodes, d, yw, attach, floor,
+			                  FC_TURB_WALL_AUTO, gr ? 0.10 : 0.05,
+			                  gr ? 0.08 : 0.05, dist / nu, 0};
+			FC_TRY(channel_run(r, &c));
+			snprintf(tag, sizeof tag, "immersed_%s_at%.2f_vs_aligned",
+			         gr ? "resolved" : "coarse", fr[q]);
+			fc_vv_check(r, tag, c.cf, ref[gr], 0.05, FC_VV_REL);
+			cmin = fmin(cmin, c.cf);
+			cmax = fmax(cmax, c.cf);
+		}
+		char tag[64];
+		snprintf(tag, sizeof tag, "immersed_%s_spread_over_positions",
+		         gr ? "resolved" : "coarse");
+		fc_vv_check(r, tag, (cmax - cmin) / ref[gr], 0.05, 0, FC_VV_MAX);
+	}
 	return FC_OK;
 }
 
 /* ------------------------------------------------------------------ orifice */
-
-/* Geometric node list: from x0 to x1 with the first cell d0 at the x0 end
- * growing by q (the last cell is stretched to end at x1); returns the
- * count of cells, nodes into out (capacity cap + 1). */
-static int nodes_grow(double x0, double x1, double d0, double q, double *out,
-                      int cap)
-{
-	int n = 0;
-	double x = x0, d = d0, sg = x1 > x0 ? 1 : -1;
-	out[0] = x0;
-	while (n < cap) {
-		double rest = fabs(x1 - x);
-		if (rest <= 1.5 * d) {
-			out[++n] = x1;
-			break;
-		}
-		x += sg * d;
-		out[++n] = x;
-		d *= q;
-	}
-	return n;
-}
 
 /* Idelchik (Handbook of hydraulic resistance, 3rd ed., diagram 4-9): a
  * thin sharp-edged orifice of area ratio fb = F0/F1 in a straight duct,
