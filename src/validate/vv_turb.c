@@ -154,7 +154,7 @@ typedef struct channel_spec {
 	double d0;           /* first cell (nodes NULL) */
 	double yw;
 	int attach;
-	int floor;           /* ib's wall_floor (fc_ib_opts) */
+	int wall_floor;      /* fc_ib_opts.wall_floor */
 	fc_turb_wall wall;
 	double tol_cf, tol_log;
 	double yplus;        /* the first fluid centre's expected y+ */
@@ -226,7 +226,7 @@ static fc_status channel_run(fc_vv_report *r, channel_spec *cs)
 		fc_ib_opts_default(&io);
 		io.allow_outside = 1;
 		io.sphere_level = 1;
-		io.wall_floor = cs->floor;
+		io.wall_floor = cs->wall_floor;
 		fc_vec3 c = fc_v3(0.1, yw - R, 0.05);
 		if ((s = fc_ib_create_spheres(g, NULL, 1, &c, &R, &io, &ib)) ==
 		    FC_OK)
@@ -396,8 +396,10 @@ static int imm_nodes(double d, int nb, double frac, int m, double q,
 }
 
 /* The same channel with its wall immersed at fractions of a cell: Cf
- * against the grid-aligned wall's on the same cells and against Dean,
- * for the coarse (y+ 30-50) and the resolved (y+ ~ 1) cells. */
+ * against the grid-aligned wall's on the same cells and against Dean
+ * (the resolved cells with the widened 10 % of channel-turbulent), on
+ * the coarse cells (first centres at y+ 12-71) and the resolved ones
+ * (y+ 0.3-1.8). */
 fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
@@ -407,7 +409,7 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 	 * FC_VV_CHANNEL_ATTACH=0 (immersed_walls = no), FC_VV_WALL_FLOOR=0
 	 * (the wall law alone on the momentum links) */
 	const int attach = (int)fc_vv_env_double("FC_VV_CHANNEL_ATTACH", 1);
-	const int floor = (int)fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
+	const int wfloor = (int)fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
 	double ref[2];
 	{
 		channel_spec c = {"aligned_coarse", 5, NULL, 0.2, 0, 1, 1,
@@ -432,7 +434,7 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 			/* the first fluid centre: (1.5 - frac) cells from the
 			 * wall when frac > 1/2, else (0.5 - frac) */
 			double dist = (fr[q] < 0.5 ? 0.5 - fr[q] : 1.5 - fr[q]) * d;
-			channel_spec c = {tag, ny, nodes, d, yw, attach, floor,
+			channel_spec c = {tag, ny, nodes, d, yw, attach, wfloor,
 			                  FC_TURB_WALL_AUTO, gr ? 0.10 : 0.05,
 			                  gr ? 0.08 : 0.05, dist / nu, 0};
 			FC_TRY(channel_run(r, &c));
