@@ -75,13 +75,12 @@ typedef struct fc_ib_opts {
 	                         the cell's fluid part along the link,
 	                         fc_ib_centroid_theta(); 0: to the cell centre
 	                         (Shortley–Weller) */
-	int wall_floor;     /**< with a wall law on the momentum cut links
-	                         (fc_ib_set_wall_viscosity): 1 (default) a
-	                         link keeps at least its laminar coefficient,
-	                         whose face viscosity carries the eddy
-	                         viscosity; 0: the wall law alone (right on
-	                         the immersed channel, diverges on the quick
-	                         study: docs/turb.md) */
+	double wall_floor;  /**< with a wall law on the momentum cut links
+	                         (fc_ib_set_wall_viscosity): the fraction of
+	                         its laminar coefficient (whose face viscosity
+	                         carries the eddy viscosity) that a link keeps
+	                         at least; 1 (default) the whole, 0 the wall
+	                         law alone (docs/turb.md, channel-immersed) */
 } fc_ib_opts;
 
 /** The wall fraction of a scalar cut link measured to the centroid of the

@@ -83,6 +83,7 @@ fc_status fc_ib_opts_from_params(const fc_params *p, fc_ib_opts *o)
 	o->sharp = p->ib.sharp;
 	o->theta_min = p->ib.theta_min;
 	o->band = p->ib.band;
+	o->wall_floor = p->ib.wall_floor;
 	o->sphere_level = (int)p->ib.sphere_level;
 	o->min_hole_cells = p->ib.min_hole_cells;
 	o->fill_pockets = p->ib.fill_pockets;
@@ -1004,29 +1005,38 @@ static fc_status momentum_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		double U = sqrt(ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]);
 		double y = m->theta * m->L;
 		double muw = ib->wfn(ib->wuser, m->body, y, U);
-		/* with wall_floor (the default): never below the laminar link
+		/* never below the fraction wall_floor of the laminar link
 		 * (whose face viscosity carries the eddy viscosity of the
-		 * cells around), the wall law adding the shear the link misses
-		 * where the first node lies in the buffer or log layer; without
-		 * it the wall law alone (docs/turb.md, channel-immersed) */
-		double G = muw * m->A / y;
-		if (ib->o.wall_floor)
-			G = fmax(G, a / m->theta);
+		 * cells around; 1, the default: the whole link, so that the
+		 * wall law adds the shear the link misses where the first node
+		 * lies in the buffer or log layer; docs/turb.md,
+		 * channel-immersed) */
+		double Gw = muw * m->A / y;
+		double G = fmax(Gw, ib->o.wall_floor * a / m->theta);
 		m->muw = G * y / m->A;
-		if (ib->o.wall_floor) {
-			eq->ap[P] += G - a;
-		} else {
-			/* the diagonal keeps at least the sum of the other links
-			 * plus the wall's: early on, a net inflow into the
-			 * control volume leaves a_P below the sum of the links,
-			 * and taking a larger laminar link off it made it
-			 * negative (a NaN in the first iteration); inactive once
-			 * the flow conserves mass, where a_P is that sum */
-			double so = 0;
-			for (int q = 0; q < 6; q++)
-				so += eq->an[q][P];
-			eq->ap[P] = fmax(eq->ap[P] + G - a, so + G);
+		double Gn = G;
+		if (Gw >= G && U > 0) {
+			/* the wall law acts: linearise its shear tau(U) by Newton
+			 * in this component (the rest deferred), d tau / dU >=
+			 * tau / U, where the plain coefficient tau / U alone let
+			 * the near-wall speed swing (U -> F / (c U)) */
+			double dU = 1e-3 * U;
+			double mu2 = ib->wfn(ib->wuser, m->body, y, U + dU);
+			double dt = (mu2 * (U + dU) - muw * U) / (y * dU);
+			double tu = muw / y, r = ut[c] / U;
+			Gn = m->A * (tu + fmax(dt - tu, 0.0) * r * r);
+			eq->b[P] += (Gn - G) * eq->x[P];
 		}
+		/* the diagonal keeps at least the sum of the other links plus
+		 * the wall's: early on, a net inflow into the control volume
+		 * leaves a_P below the sum of the links, and taking a larger
+		 * link off it than the wall's made it negative (a NaN in the
+		 * first iteration of the quick study with wall_floor 0);
+		 * inactive once the flow conserves mass, where a_P is that sum */
+		double so = 0;
+		for (int q = 0; q < 6; q++)
+			so += eq->an[q][P];
+		eq->ap[P] = fmax(eq->ap[P] + Gn - a, so + Gn);
 	}
 	return FC_OK;
 }

@@ -774,7 +774,7 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	 * they converge to: switched on for a run that stalled, it goes on
 	 * from the run's state */
 	const char *not_flow = "ib.scalar_wall,study.h_monitor,flow.sfd_gain,"
-	                       "flow.sfd_width";
+	                       "flow.sfd_width,ib.wall_floor";
 	uint64_t hf_old = fc_params_hash_skip(&ph, "study,grid,flow,turb,ib",
 	                                      not_flow);
 	fc_params pq = ph;
@@ -789,6 +789,10 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	pq.flow.memory_limit = 0;
 	uint64_t hf = fc_params_hash_skip(&pq, "study,grid,flow,turb,ib",
 	                                  not_flow);
+	/* the wall-law floor changes the flow, but only away from its
+	 * default: folders written before the key keep their stamps */
+	if (fabs(p.ib.wall_floor - 1) > 0)
+		hf = fc_hash_bytes(hf, &p.ib.wall_floor, sizeof p.ib.wall_floor);
 	uint64_t *hfs[2] = {&hf_old, &hf};
 	for (int q = 0; q < 2; q++) {
 		*hfs[q] = fc_hash_bytes(*hfs[q], &h_in, sizeof h_in);

@@ -184,7 +184,7 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	io.scalar_centroid = (int)fc_vv_env_double("FC_VV_SCALAR_CENTROID",
 	                                     io.scalar_centroid);
 	io.allow_outside = sc->quarter;
-	io.wall_floor = (int)fc_vv_env_double("FC_VV_WALL_FLOOR", io.wall_floor);
+	io.wall_floor = fc_vv_env_double("FC_VV_WALL_FLOOR", io.wall_floor);
 	FC_TRY_GOTO(s, fc_ib_create_spheres(g, NULL, 1, &cen, &rad, &io, &ib),
 	            done);
 	FC_TRY_GOTO(s, fc_ib_attach(ib, f), done);

@@ -154,7 +154,7 @@ typedef struct channel_spec {
 	double d0;           /* first cell (nodes NULL) */
 	double yw;
 	int attach;
-	int wall_floor;      /* fc_ib_opts.wall_floor */
+	double wall_floor;   /* fc_ib_opts.wall_floor */
 	fc_turb_wall wall;
 	double tol_cf, tol_log;
 	double yplus;        /* the first fluid centre's expected y+ */
@@ -409,7 +409,7 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 	 * FC_VV_CHANNEL_ATTACH=0 (immersed_walls = no), FC_VV_WALL_FLOOR=0
 	 * (the wall law alone on the momentum links) */
 	const int attach = (int)fc_vv_env_double("FC_VV_CHANNEL_ATTACH", 1);
-	const int wfloor = (int)fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
+	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
 	double ref[2];
 	{
 		channel_spec c = {"aligned_coarse", 5, NULL, 0.2, 0, 1, 1,
