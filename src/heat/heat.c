@@ -31,6 +31,7 @@ void fc_heat_opts_default(fc_heat_opts *o)
 	o->nbins = 40;
 	o->hist_max = 4;
 	o->project = 1;
+	o->wall_floor = 1;
 }
 
 double fc_heat_bytes_per_cell(const fc_heat_opts *o)
@@ -132,6 +133,7 @@ typedef struct heat_hook {
 	fc_heat_wall_fn wall; /* wall law, NULL: laminar links */
 	void *wall_user;
 	double pr;            /* molecular Prandtl or Schmidt number */
+	double floor;         /* least fraction of D / theta under the law */
 } heat_hook;
 
 static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
@@ -156,9 +158,10 @@ static fc_status scalar_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 			double L, A;
 			fc_ib_scalar_link_geom(g, &l[q], &L, &A);
 			double y = l[q].theta * L;
-			/* never below the laminar link, as for momentum */
+			/* never below the fraction `floor` of the laminar link,
+			 * as for momentum */
 			double c = fmax(h->wall(h->wall_user, &l[q], y, h->pr) * A / y,
-			                h->coef[q]);
+			                h->floor * h->coef[q]);
 			if (!isfinite(c))
 				c = h->coef[q];
 			long P = l[q].P;
@@ -584,7 +587,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		for (int si = 0; si < 2; si++)
 			st.bc_value[a][si] = o->t_in;
 	heat_hook ht = {ib, phiw_t, lw_t, coef_t, conv, 0, o->wall_gamma, o->wall_user,
-	                fo->mu * o->cp / o->k};
+	                fo->mu * o->cp / o->k, o->wall_floor};
 	st.hook = scalar_hook;
 	st.user = &ht;
 	st.krylov_maxit = o->krylov;
@@ -596,7 +599,8 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 		for (int si = 0; si < 2; si++)
 			sv.bc_value[a][si] = phi_in_v;
 	heat_hook hv = {ib, phiw_v, lw_v, coef_v, conv, o->skin > 0 ? rho / o->skin : 0,
-	                o->wall_gamma, o->wall_user, fo->mu / (rho * o->dv)};
+	                o->wall_gamma, o->wall_user, fo->mu / (rho * o->dv),
+	                o->wall_floor};
 	sv.user = &hv;
 	/* the bounds of the maximum principle */
 	double lo = fmin(o->t_in, tw_lo), hi = fmax(o->t_in, tw_hi);

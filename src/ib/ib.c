@@ -1031,12 +1031,18 @@ static fc_status momentum_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		 * the wall's: early on, a net inflow into the control volume
 		 * leaves a_P below the sum of the links, and taking a larger
 		 * link off it than the wall's made it negative (a NaN in the
-		 * first iteration of the quick study with wall_floor 0);
-		 * inactive once the flow conserves mass, where a_P is that sum */
+		 * first iteration of the quick study with wall_floor 0). The
+		 * part added goes to both sides (a_P + d) u = ... + d u_old, as
+		 * the flow's bounded convection does: nothing at convergence */
 		double so = 0;
 		for (int q = 0; q < 6; q++)
 			so += eq->an[q][P];
-		eq->ap[P] = fmax(eq->ap[P] + Gn - a, so + Gn);
+		double apn = eq->ap[P] + Gn - a;
+		if (apn < so + Gn) {
+			eq->b[P] += (so + Gn - apn) * eq->x[P];
+			apn = so + Gn;
+		}
+		eq->ap[P] = apn;
 	}
 	return FC_OK;
 }

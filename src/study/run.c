@@ -995,6 +995,7 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	if (tb && p.turb.immersed_walls) {
 		ho.wall_gamma = fc_turb_ib_wall_gamma;
 		ho.wall_user = tb;
+		ho.wall_floor = p.ib.wall_floor;
 	}
 	h_monitor *hmon = &c.hm;
 	hmon->h = hmon->dh = hmon->dfruit = hmon->dfruit_rms = NAN;

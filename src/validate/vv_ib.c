@@ -244,6 +244,7 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	if (tb && sc->wall_ib) {
 		ho.wall_gamma = fc_turb_ib_wall_gamma;
 		ho.wall_user = tb;
+		ho.wall_floor = io.wall_floor;
 		/* mean y+ of the first cells (true wall distance) */
 		int nw;
 		const fc_ib_wall_cell *wc = fc_ib_wall_cells(ib, &nw);
