@@ -301,6 +301,58 @@ static void test_heat_q_every(void **state)
 	fc_grid_destroy(&g);
 }
 
+/* A wall law for the floor test: half the molecular diffusivity k/c_p
+ * of the options `user` on every link. */
+static double half_gamma(void *user, const fc_ib_link *l, double y, double Pr)
+{
+	(void)l;
+	(void)y;
+	(void)Pr;
+	const fc_heat_opts *ho = user;
+	return 0.5 * ho->k / ho->cp;
+}
+
+/* fc_heat_opts.wall_floor: a link under a wall law keeps at least that
+ * fraction of its laminar conductance. With a law at half the laminar
+ * value (no flow, so the laminar D is the molecular k/c_p), the whole
+ * floor (the default) gives the laminar solve exactly, none of it the
+ * law's, and a floor of 0.75 lies between them. */
+static void test_heat_wall_floor(void **state)
+{
+	(void)state;
+	fc_grid *g;
+	fc_flow *f;
+	fc_ib *ib;
+	conduction_sphere(&g, &f, &ib);
+	fc_heat_opts ho;
+	conduction_opts(&ho, 1e-11, 1e-10);
+	ho.vapour = 0;
+	fc_heat_result *h0, *h1, *h75, *hn;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h0));
+	ho.wall_gamma = half_gamma;
+	ho.wall_user = &ho;
+	FC_ASSERT_CLOSE(ho.wall_floor, 1.0, 0, 0); /* the default */
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h1));
+	ho.wall_floor = 0.75;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h75));
+	ho.wall_floor = 0;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hn));
+	FC_ASSERT_CLOSE(h1->q, h0->q, 1e-8, 0);
+	/* halving every wall conductance in series with the air's: less
+	 * heat, but more than half */
+	assert_true(hn->q < 0.99 * h0->q);
+	assert_true(hn->q > 0.5 * h0->q);
+	assert_true(h75->q > hn->q * 1.001);
+	assert_true(h75->q < h0->q * 0.999);
+	fc_heat_result_destroy(&h0);
+	fc_heat_result_destroy(&h1);
+	fc_heat_result_destroy(&h75);
+	fc_heat_result_destroy(&hn);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 static void test_heat_wall_pattern(void **state)
 {
 	(void)state;
@@ -612,6 +664,7 @@ int main(void)
 		cmocka_unit_test(test_psat),
 		cmocka_unit_test(test_heat_wall_pattern),
 		cmocka_unit_test(test_heat_q_every),
+		cmocka_unit_test(test_heat_wall_floor),
 		cmocka_unit_test(test_heat_stop_estimate),
 		cmocka_unit_test(test_heat_krylov),
 		cmocka_unit_test(test_heat_unbalanced_flow),
