@@ -361,21 +361,33 @@ static fc_status channel_run(fc_vv_report *r, channel_spec *cs)
 	return FC_OK;
 }
 
-fc_status fc_vv_turb_channel(fc_vv_report *r, const fc_vv_opts *o)
+/* The two grid-aligned channels (tag, resolved 0 or 1): the wall-resolved
+ * one with its first centre at y+ = 1 on 48 stretched cells, the coarse
+ * one with five uniform cells, first centre at y+ = 39.5. Cf is returned
+ * in *cf. */
+static fc_status aligned_channel(fc_vv_report *r, const char *tag,
+                                 int resolved, double *cf)
 {
-	(void)o;
 	const double nu = 1 / 395.0;
-	/* wall-resolved: first centre at y+ = 1 */
 	/* WIDENED (docs/validation.md): the wall-resolved SST solution itself
 	 * lies 9.4 % below Dean (grid-converged: 9.0 % on 100 cells) and
 	 * 7 % above the log law at y+ ~ 100; the targets were 5 % and 5 % */
-	channel_spec res = {"resolved", 48, NULL, 2 * nu, 0, 1, 1,
+	channel_spec res = {tag, 48, NULL, 2 * nu, 0, 1, 1,
 	                    FC_TURB_WALL_AUTO, 0.10, 0.08, 1, 0};
-	FC_TRY(channel_run(r, &res));
-	/* coarse: five uniform cells, first centre at y+ = 39.5 */
-	channel_spec coarse = {"coarse", 5, NULL, 0.2, 0, 1, 1, FC_TURB_WALL_AUTO,
+	channel_spec coarse = {tag, 5, NULL, 0.2, 0, 1, 1, FC_TURB_WALL_AUTO,
 	                       0.05, 0.05, 40, 0};
-	FC_TRY(channel_run(r, &coarse));
+	channel_spec *c = resolved ? &res : &coarse;
+	FC_TRY(channel_run(r, c));
+	*cf = c->cf;
+	return FC_OK;
+}
+
+fc_status fc_vv_turb_channel(fc_vv_report *r, const fc_vv_opts *o)
+{
+	(void)o;
+	double cf;
+	FC_TRY(aligned_channel(r, "resolved", 1, &cf));
+	FC_TRY(aligned_channel(r, "coarse", 0, &cf));
 	return FC_OK;
 }
 
@@ -411,16 +423,8 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 	const int attach = (int)fc_vv_env_double("FC_VV_CHANNEL_ATTACH", 1);
 	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
 	double ref[2];
-	{
-		channel_spec c = {"aligned_coarse", 5, NULL, 0.2, 0, 1, 1,
-		                  FC_TURB_WALL_AUTO, 0.05, 0.05, 40, 0};
-		FC_TRY(channel_run(r, &c));
-		ref[0] = c.cf;
-		channel_spec f = {"aligned_resolved", 48, NULL, 2 * nu, 0, 1, 1,
-		                  FC_TURB_WALL_AUTO, 0.10, 0.08, 1, 0};
-		FC_TRY(channel_run(r, &f));
-		ref[1] = f.cf;
-	}
+	FC_TRY(aligned_channel(r, "aligned_coarse", 0, &ref[0]));
+	FC_TRY(aligned_channel(r, "aligned_resolved", 1, &ref[1]));
 	for (int gr = 0; gr < 2; gr++) {
 		double cmin = 1e30, cmax = -1e30;
 		for (int q = 0; q < 4; q++) {
