@@ -224,21 +224,35 @@ static void still(void *user, const double x[3], double vel[3])
 	vel[0] = vel[1] = vel[2] = 0;
 }
 
-static void conduction_sphere(fc_grid **g, fc_flow **f, fc_ib **ib)
+/* The conduction sphere: grid, a flow at rest and one sphere body. */
+typedef struct conduction {
+	fc_grid *g;
+	fc_flow *f;
+	fc_ib *ib;
+} conduction;
+
+static void conduction_sphere(conduction *c)
 {
-	*g = cube_grid(16, -1, 2);
+	c->g = cube_grid(16, -1, 2);
 	fc_flow_opts fo;
 	fc_flow_opts_default(&fo);
 	fo.bc[0][0].type = FC_BC_INLET;
 	fo.bc[0][1].type = FC_BC_OUTLET;
-	FC_ASSERT_OK(fc_flow_create(*g, &fo, f));
+	FC_ASSERT_OK(fc_flow_create(c->g, &fo, &c->f));
 	/* no flow: the inlet (a value side for the scalars) at rest, not at
 	 * the default velocity, which would enter cells at rest */
-	FC_ASSERT_OK(fc_flow_set_profile(*f, 0, 0, still, NULL));
-	fc_vec3 c = fc_v3(0.03, 0.01, -0.02);
+	FC_ASSERT_OK(fc_flow_set_profile(c->f, 0, 0, still, NULL));
+	fc_vec3 cen = fc_v3(0.03, 0.01, -0.02);
 	double r = 0.45;
-	FC_ASSERT_OK(fc_ib_create_spheres(*g, NULL, 1, &c, &r, NULL, ib));
-	FC_ASSERT_OK(fc_ib_attach(*ib, *f));
+	FC_ASSERT_OK(fc_ib_create_spheres(c->g, NULL, 1, &cen, &r, NULL, &c->ib));
+	FC_ASSERT_OK(fc_ib_attach(c->ib, c->f));
+}
+
+static void conduction_free(conduction *c)
+{
+	fc_ib_destroy(&c->ib);
+	fc_flow_destroy(&c->f);
+	fc_grid_destroy(&c->g);
 }
 
 /* Heat on a sphere with a per-triangle wall temperature: a uniform one
@@ -276,10 +290,10 @@ static void heat_run(fc_flow *f, const fc_ib *ib, const double *tw,
 static void test_heat_q_every(void **state)
 {
 	(void)state;
-	fc_grid *g;
-	fc_flow *f;
-	fc_ib *ib;
-	conduction_sphere(&g, &f, &ib);
+	conduction c;
+	conduction_sphere(&c);
+	fc_flow *f = c.f;
+	const fc_ib *ib = c.ib;
 	fc_heat_opts ho;
 	conduction_opts(&ho, 1e-10, 1e-9);
 	ho.vapour = 0;
@@ -296,9 +310,7 @@ static void test_heat_q_every(void **state)
 	fc_heat_result_destroy(&h0);
 	fc_heat_result_destroy(&h10);
 	fc_heat_result_destroy(&h1);
-	fc_ib_destroy(&ib);
-	fc_flow_destroy(&f);
-	fc_grid_destroy(&g);
+	conduction_free(&c);
 }
 
 /* A wall law for the floor test: half the molecular diffusivity k/c_p
@@ -320,10 +332,10 @@ static double half_gamma(void *user, const fc_ib_link *l, double y, double Pr)
 static void test_heat_wall_floor(void **state)
 {
 	(void)state;
-	fc_grid *g;
-	fc_flow *f;
-	fc_ib *ib;
-	conduction_sphere(&g, &f, &ib);
+	conduction c;
+	conduction_sphere(&c);
+	fc_flow *f = c.f;
+	const fc_ib *ib = c.ib;
 	fc_heat_opts ho;
 	conduction_opts(&ho, 1e-11, 1e-10);
 	ho.vapour = 0;
@@ -348,18 +360,16 @@ static void test_heat_wall_floor(void **state)
 	fc_heat_result_destroy(&h1);
 	fc_heat_result_destroy(&h75);
 	fc_heat_result_destroy(&hn);
-	fc_ib_destroy(&ib);
-	fc_flow_destroy(&f);
-	fc_grid_destroy(&g);
+	conduction_free(&c);
 }
 
 static void test_heat_wall_pattern(void **state)
 {
 	(void)state;
-	fc_grid *g;
-	fc_flow *f;
-	fc_ib *ib;
-	conduction_sphere(&g, &f, &ib);
+	conduction c;
+	conduction_sphere(&c);
+	fc_flow *f = c.f;
+	const fc_ib *ib = c.ib;
 	const fc_mesh *m = fc_ib_body_mesh(ib, 0);
 	int nt = m->nt;
 	double *tu = fc_calloc((size_t)nt, sizeof *tu);
@@ -414,9 +424,7 @@ static void test_heat_wall_pattern(void **state)
 	fc_free(ta);
 	fc_free(tb);
 	fc_free(tab);
-	fc_ib_destroy(&ib);
-	fc_flow_destroy(&f);
-	fc_grid_destroy(&g);
+	conduction_free(&c);
 }
 
 /* The stopping test of the heat solve estimates how far the fruit's flows
@@ -429,10 +437,10 @@ static void test_heat_wall_pattern(void **state)
 static void test_heat_stop_estimate(void **state)
 {
 	(void)state;
-	fc_grid *g;
-	fc_flow *f;
-	fc_ib *ib;
-	conduction_sphere(&g, &f, &ib);
+	conduction c;
+	conduction_sphere(&c);
+	fc_flow *f = c.f;
+	const fc_ib *ib = c.ib;
 	/* one sweep per iteration: a slow mode (about 0.8 per 10 iterations) */
 	fc_heat_opts ho;
 	conduction_opts(&ho, 1, 1e-12); /* the residual never stops it here */
@@ -454,9 +462,7 @@ static void test_heat_stop_estimate(void **state)
 	fc_heat_result_destroy(&href);
 	fc_heat_result_destroy(&h);
 	fc_heat_result_destroy(&h20);
-	fc_ib_destroy(&ib);
-	fc_flow_destroy(&f);
-	fc_grid_destroy(&g);
+	conduction_free(&c);
 }
 
 /* GMRES under either preconditioner (the line sweeps; hypre's PFMG, the
@@ -466,10 +472,10 @@ static void test_heat_stop_estimate(void **state)
 static void test_heat_krylov(void **state)
 {
 	(void)state;
-	fc_grid *g;
-	fc_flow *f;
-	fc_ib *ib;
-	conduction_sphere(&g, &f, &ib);
+	conduction c;
+	conduction_sphere(&c);
+	fc_flow *f = c.f;
+	const fc_ib *ib = c.ib;
 	fc_heat_opts ho;
 	conduction_opts(&ho, 1e-12, 1e-9);
 	fc_heat_result *hk, *hs;
@@ -504,9 +510,7 @@ static void test_heat_krylov(void **state)
 	FC_ASSERT_CLOSE(bl - b0, 8 * 22.0, 1e-12, 0);
 	ho.precond = FC_SPRECOND_PFMG;
 	assert_true(fc_heat_bytes_per_cell(&ho) > bl);
-	fc_ib_destroy(&ib);
-	fc_flow_destroy(&f);
-	fc_grid_destroy(&g);
+	conduction_free(&c);
 }
 
 /* A flow whose mass fluxes do not balance (a sink in the middle of the
