@@ -2,6 +2,7 @@
  * fluxes and heat-transfer coefficients; balances. See docs/heat.md. */
 #include "fruitcool/heat.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -278,15 +279,25 @@ static fc_status bins_make(const fc_mesh *m, double h, tri_bins *b)
 	fc_vec3 lo, hi;
 	fc_mesh_bounds(m, &lo, &hi);
 	b->lo = lo;
-	b->h = h;
 	double l[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
-	long nb = 1;
-	for (int a = 0; a < 3; a++) {
-		b->n[a] = (int)(l[a] / h) + 1;
-		if (b->n[a] > 512)
-			b->n[a] = 512;
-		nb *= b->n[a];
+	/* bins of the kernel's width, or wider where the mesh spans more
+	 * than 512 of them along an axis, or where there would be more than
+	 * 2^20 bins and four times as many as triangles (a body much larger
+	 * than the cells: a flat wall's sphere) */
+	long nb;
+	for (;;) {
+		nb = 1;
+		for (int a = 0; a < 3; a++) {
+			double na = floor(l[a] / h) + 1;
+			b->n[a] = na < 1e9 ? (int)na : 1000000000;
+			nb = b->n[a] > 512 || nb > LONG_MAX / 1024 ? LONG_MAX / 1024 :
+			                                             nb * b->n[a];
+		}
+		if (nb <= 1L << 20 || nb <= 4L * m->nt + 64)
+			break;
+		h *= 2;
 	}
+	b->h = h;
 	b->start = fc_calloc((size_t)nb + 1, sizeof *b->start);
 	b->list = fc_malloc((size_t)m->nt, sizeof *b->list);
 	b->cent = fc_malloc((size_t)m->nt, sizeof *b->cent);
