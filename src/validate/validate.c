@@ -91,6 +91,17 @@ fc_status fc_vv_run(const fc_vv_case *c, const fc_vv_opts *o, FILE *out,
 	FC_TRY(fc_mkdir_p(r.workdir));
 	fc_vv_opts dflt = {0};
 	fc_status s = c->fn(&r, o ? o : &dflt);
+	if (!(o && o->workdir && o->workdir[0])) {
+		/* the temporary folder goes when the case left nothing in it
+		 * (rmdir refuses a folder that is not empty) */
+		char parent[sizeof r.workdir];
+		snprintf(parent, sizeof parent, "%s", r.workdir);
+		char *sl = strrchr(parent, '/');
+		if (rmdir(r.workdir) == 0 && sl) {
+			*sl = 0;
+			(void)rmdir(parent);
+		}
+	}
 	if (s != FC_OK) {
 		fc_error_push(s, __FILE__, __LINE__, __func__);
 		return s;
