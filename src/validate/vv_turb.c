@@ -391,19 +391,19 @@ fc_status fc_vv_turb_channel(fc_vv_report *r, const fc_vv_opts *o)
 	return FC_OK;
 }
 
-/* Nodes of an immersed channel: `nb` cells of width d below the wall,
+/* Nodes of an immersed wall: `nb` cells of width d below the wall,
  * which lies `frac` of a cell into the next, then cells of width d up
  * to `m` cells above the wall's cell and growing by q to the top at
- * y_w + 1; returns the count (out: capacity cap + 1) and y_w. */
+ * y_w + H; returns the count (out: capacity cap + 1) and y_w. */
 static int imm_nodes(double d, int nb, double frac, int m, double q,
-                     double *yw, double *out, int cap)
+                     double H, double *yw, double *out, int cap)
 {
 	*yw = (nb + frac) * d;
 	int n = 0;
 	out[0] = 0;
 	for (int j = 1; j <= nb + 1 + m && j < cap; j++)
 		out[++n] = j * d;
-	return n + nodes_grow(out[n], *yw + 1, q > 1 ? d * q : d, q, out + n,
+	return n + nodes_grow(out[n], *yw + H, q > 1 ? d * q : d, q, out + n,
 	                      cap - n);
 }
 
@@ -418,9 +418,9 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 	const double nu = 1 / 395.0;
 	const double fr[4] = {0.1, 0.35, 0.6, 0.85};
 	/* the study's treatment with turb.immersed_walls = yes; knobs:
-	 * FC_VV_CHANNEL_ATTACH=0 (immersed_walls = no), FC_VV_WALL_FLOOR=0
+	 * FC_VV_ATTACH=0 (immersed_walls = no), FC_VV_WALL_FLOOR=0
 	 * (the wall law alone on the momentum links) */
-	const int attach = (int)fc_vv_env_double("FC_VV_CHANNEL_ATTACH", 1);
+	const int attach = (int)fc_vv_env_double("FC_VV_ATTACH", 1);
 	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
 	double ref[2];
 	FC_TRY(aligned_channel(r, "aligned_coarse", 0, &ref[0]));
@@ -431,7 +431,7 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 			double nodes[256], yw;
 			double d = gr ? 2 * nu : 0.2;
 			int ny = imm_nodes(d, 2, fr[q], gr ? 4 : 0, gr ? 1.12 : 1.0,
-			                   &yw, nodes, 250);
+			                   1.0, &yw, nodes, 250);
 			char tag[64];
 			snprintf(tag, sizeof tag, "immersed_%s_at%.2f",
 			         gr ? "resolved" : "coarse", fr[q]);
@@ -605,29 +605,86 @@ static fc_status heat_iteration(void *user, fc_flow *f, const fc_flow_iter *it)
 	return fc_flow_scalar_solve(f, &h->so, h->T, &h->res);
 }
 
-static fc_status plate_run(fc_vv_report *r, const char *tag, double d0,
-                           double St_out[3], double Cf_out[3])
+/* One zero-pressure-gradient plate (U = 1, L = 1, Re_L = 1e7, Pr 0.71)
+ * under a 0.05 L high domain with symmetry at the top: its first cell
+ * `d` at the wall growing by 1.15, the wall a box side at y = 0 (`frac`
+ * < 0) or an immersed body (a sphere so large that it is flat along the
+ * plate) crossing the cell above two whole body cells at `frac` of it,
+ * the cells above the wall's growing as from an aligned wall. An aligned
+ * plate transports the temperature with the flow (Kader's law at the
+ * side); an immersed one is heated by fc_heat_solve() on the converged
+ * flow, as a study's fruit, the cut links under the wall laws when
+ * `attach` (turb.immersed_walls = yes) and laminar (the default) when
+ * not. */
+typedef struct plate_spec {
+	const char *tag;
+	double d;
+	double frac;
+	int attach;
+	double wall_floor;
+	int checks;      /* 1: against the correlations */
+	double St[3];    /* out: by the column heat balances */
+	double St_wall[3], Cf[3]; /* out, aligned plates: from the wall laws */
+} plate_spec;
+
+/* the stations, within the ranges of both correlations (Re_x <= 5e6)
+ * and past the transitional start of the resolved boundary layer (Re_x
+ * < 1.5e6) */
+static const double plate_x[3] = {0.2, 0.35, 0.5};
+
+/* The heat carried through x-face i [W / (c_p K)]: the mass flux of
+ * every row times the mean of the temperatures on both sides. */
+static double plate_column_heat(const fc_grid *g, const double *u,
+                                double rho, const double *T, int i)
+{
+	double s = 0;
+	for (int j = 0; j < g->n[1]; j++) {
+		double Tf = 0.5 * (T[FC_IDX_RAW(g, i - 1, j, 0)] +
+		                   T[FC_IDX_RAW(g, i, j, 0)]);
+		s += rho * u[FC_IDX_RAW(g, i, j, 0)] * g->dx[1][j] * g->dx[2][0] *
+		     Tf;
+	}
+	return s;
+}
+
+/* The inlet: U above the immersed wall, nothing below it. */
+typedef struct plate_inlet {
+	double U, yw;
+} plate_inlet;
+
+static void plate_profile(void *user, const double x[3], double vel[3])
+{
+	const plate_inlet *p = user;
+	vel[0] = x[1] > p->yw ? p->U : 0;
+	vel[1] = vel[2] = 0;
+}
+
+static fc_status plate_run(fc_vv_report *r, plate_spec *ps)
 {
 	const double U = 1, L = 1, rho = 1, mu = 1e-7, Pr = 0.71, Hd = 0.05;
+	const int imm = ps->frac >= 0;
+	const char *tag = ps->tag;
 	fc_grid_opts go;
 	fc_grid_opts_default(&go);
 	go.n[0] = 80;
 	go.len[0] = L;
 	go.stretch[0] = 20; /* fine at the leading edge */
-	double yn[256];
-	yn[0] = 0;
-	int ny = nodes_grow(0, Hd, d0, 1.15, yn, 250);
+	double yn[256], yw = 0;
+	int ny = imm_nodes(ps->d, imm ? 2 : 0, imm ? ps->frac : 0, 0, 1.15, Hd,
+	                   &yw, yn, 250);
 	go.n[1] = ny;
 	go.nodes[1] = yn;
-	go.len[1] = Hd;
+	go.len[1] = yw + Hd;
 	go.n[2] = 1;
 	go.len[2] = 0.01;
+	go.nranks = 1;
 	fc_flow_opts fo;
 	tv_flow_defaults(&fo, rho, mu);
 	fo.bc[0][0].type = FC_BC_INLET;
 	fo.bc[0][0].vel[0] = U;
 	fo.bc[0][1].type = FC_BC_OUTLET;
-	fo.bc[1][0].type = FC_BC_WALL;
+	if (!imm)
+		fo.bc[1][0].type = FC_BC_WALL;
 	fo.init[0] = U;
 	fo.relax_u = 0.8;
 	fo.max_iter = 5000;
@@ -635,21 +692,42 @@ static fc_status plate_run(fc_vv_report *r, const char *tag, double d0,
 	fo.monitor_tol = 1e-5;
 	tv_run run;
 	memset(&run, 0, sizeof run);
+	fc_ib *ib = NULL;
+	heat_ctx h;
+	memset(&h, 0, sizeof h);
+	fc_heat_result *hr = NULL;
 	FC_TRY(fc_grid_create(&go, &run.g));
-	fc_status s = fc_flow_create(run.g, &fo, &run.f);
-	if (s != FC_OK) {
-		tv_free(&run);
-		return s;
-	}
 	const fc_grid *g = run.g;
+	if (!g->active) { /* one rank runs it */
+		tv_free(&run);
+		return FC_OK;
+	}
+	fc_status s = fc_flow_create(run.g, &fo, &run.f);
+	plate_inlet pin = {U, yw};
+	if (s == FC_OK && imm) {
+		fc_ib_opts io;
+		fc_ib_opts_default(&io);
+		io.allow_outside = 1;
+		io.sphere_level = 1;
+		io.wall_floor = ps->wall_floor;
+		io.scalar_centroid = (int)fc_vv_env_double("FC_VV_SCALAR_CENTROID",
+		                                           io.scalar_centroid);
+		/* the wall's sphere: a sag of 1.3e-8 L over the plate, 0.2 %
+		 * of the resolved cells */
+		const double R = 1e7;
+		fc_vec3 c = fc_v3(0.5 * L, yw - R, 0.005);
+		s = fc_ib_create_spheres(g, NULL, 1, &c, &R, &io, &ib);
+		if (s == FC_OK)
+			s = fc_ib_attach(ib, run.f);
+		if (s == FC_OK)
+			s = fc_flow_set_profile(run.f, 0, 0, plate_profile, &pin);
+	}
 	fc_turb_opts to;
 	fc_turb_opts_default(&to);
 	/* free stream: I = 1 %, mu_t / mu = 10 at the inlet */
 	to.intensity = 0.01;
 	double kin = fc_turb_inlet_k(U, to.intensity);
 	to.length = 10 * mu / rho / (sqrt(kin) * pow(FC_TURB_BETA_STAR, 0.25));
-	heat_ctx h;
-	memset(&h, 0, sizeof h);
 	h.Pr = Pr;
 	fc_flow_scalar_opts_default(&h.so);
 	h.so.bc[0][0] = FC_SBC_VALUE; /* T = 0 at the inlet */
@@ -663,76 +741,166 @@ static fc_status plate_run(fc_vv_report *r, const char *tag, double d0,
 	memset(&hk, 0, sizeof hk);
 	hk.user = &h;
 	hk.iteration = heat_iteration;
-	if ((s = fc_grid_alloc(g, &h.T)) != FC_OK ||
-	    (s = fc_grid_alloc(g, &h.gamma)) != FC_OK ||
-	    (s = fc_turb_create(run.f, &to, NULL, &run.t)) != FC_OK) {
-		fc_grid_free(&h.T);
-		fc_grid_free(&h.gamma);
-		tv_free(&run);
-		return s;
+	if (s == FC_OK && !imm &&
+	    ((s = fc_grid_alloc(g, &h.T)) != FC_OK ||
+	     (s = fc_grid_alloc(g, &h.gamma)) != FC_OK))
+		goto done;
+	if (s == FC_OK)
+		s = fc_turb_create(run.f, &to, ib ? fc_ib_wall_distance(ib) : NULL,
+		                   &run.t);
+	if (s == FC_OK && ib && ps->attach)
+		s = fc_turb_attach_ib(run.t, ib);
+	if (s == FC_OK && !imm) {
+		fc_grid_fill(g, h.T, 0.0);
+		h.t = run.t;
+		h.so.gamma_field = h.gamma;
+		s = fc_flow_add_hooks(run.f, &hk);
 	}
-	fc_grid_fill(g, h.T, 0.0);
-	h.t = run.t;
-	h.so.gamma_field = h.gamma;
-	if ((s = fc_flow_add_hooks(run.f, &hk)) != FC_OK ||
-	    (s = fc_flow_solve(run.f, &run.st)) != FC_OK) {
-		fc_grid_free(&h.T);
-		fc_grid_free(&h.gamma);
-		tv_free(&run);
-		return s;
+	if (s == FC_OK)
+		s = fc_flow_solve(run.f, &run.st);
+	if (s == FC_OK && imm) {
+		fc_heat_opts ho;
+		fc_heat_opts_default(&ho);
+		ho.cp = 1;
+		ho.k = mu / Pr;
+		ho.t_in = 0;
+		ho.t_fruit = 1;
+		ho.vapour = 0;
+		ho.tol = 1e-9;
+		ho.max_iter = 3000;
+		if (ps->attach) {
+			ho.wall_gamma = fc_turb_ib_wall_gamma;
+			ho.wall_user = run.t;
+			ho.wall_floor = ps->wall_floor;
+		}
+		s = fc_heat_solve(run.f, ib, &ho, &hr);
 	}
-	/* C_f and St at three stations against the turbulent correlations */
-	/* within the ranges of both correlations (Re_x <= 5e6), past the
-	 * transitional start of the resolved boundary layer (Re_x < 1.5e6) */
-	const double xs[3] = {0.2, 0.35, 0.5};
+	if (s != FC_OK)
+		goto done;
+	const double *T = imm ? hr->T : h.T;
+	const double *u = fc_flow_get(run.f, FC_FLOW_U);
 	char q[96];
 	double ypmax = 0;
 	for (int n = 0; n < 3; n++) {
-		int gi = 0;
-		for (int i = 0; i < g->n[0]; i++)
-			if (fabs(g->xc[0][i] - xs[n]) < fabs(g->xc[0][gi] - xs[n]))
+		int gi = 2;
+		for (int i = 2; i < g->n[0] - 3; i++)
+			if (fabs(g->xc[0][i] - plate_x[n]) <
+			    fabs(g->xc[0][gi] - plate_x[n]))
 				gi = i;
 		double x = g->xc[0][gi], Rex = rho * U * x / mu;
+		/* the heat taken up by the five columns around the station */
+		double dq = plate_column_heat(g, u, rho, T, gi + 3) -
+		            plate_column_heat(g, u, rho, T, gi - 2);
+		double St = dq / ((g->x[0][gi + 3] - g->x[0][gi - 2]) *
+		                  g->dx[2][0] * rho * U * 1.0);
+		double St_ref = 0.0287 * pow(Rex, -0.2) * pow(Pr, -0.4);
+		double Cf_ref = 0.0592 * pow(Rex, -0.2);
+		ps->St[n] = St;
+		if (imm) {
+			fc_log(FC_LOG_INFO, "plate %s x %.3f Re_x %.3g: St %.6f "
+			                    "(%.6f)", tag, x, Rex, St, St_ref);
+			continue;
+		}
 		double yp;
 		double tau = fc_turb_cell_shear(run.t, 1, 0, gi, 0, 0, &yp);
 		double G = fc_turb_cell_wall_conductance(run.t, 1, 0, gi, 0, 0, Pr);
-		double TP = h.T[FC_IDX_RAW(g, gi, 0, 0)];
-		double St = G * (1 - TP) / (rho * U * 1.0);
+		double TP = T[FC_IDX_RAW(g, gi, 0, 0)];
+		double Stw = G * (1 - TP) / (rho * U * 1.0);
 		double Cf = tau / (0.5 * rho * U * U);
-		double Cf_ref = 0.0592 * pow(Rex, -0.2);
-		double St_ref = 0.0287 * pow(Rex, -0.2) * pow(Pr, -0.4);
 		ypmax = fmax(ypmax, yp);
-		St_out[n] = St;
-		Cf_out[n] = Cf;
+		ps->St_wall[n] = Stw;
+		ps->Cf[n] = Cf;
 		fc_log(FC_LOG_INFO, "plate %s x %.3f Re_x %.3g: y+ %.2f Cf %.5f "
-		                    "(%.5f) St %.6f (%.6f)", tag, x, Rex, yp, Cf,
-		       Cf_ref, St, St_ref);
+		                    "(%.5f) St %.6f (%.6f), by the heat balance "
+		                    "%.6f", tag, x, Rex, yp, Cf, Cf_ref, Stw, St_ref,
+		       St);
+		if (!ps->checks)
+			continue;
 		snprintf(q, sizeof q, "%s_Cf_Rex%.0e", tag, Rex);
 		fc_vv_check(r, q, Cf, Cf_ref, 0.10, FC_VV_REL);
 		snprintf(q, sizeof q, "%s_St_Rex%.0e", tag, Rex);
-		fc_vv_check(r, q, St, St_ref, 0.10, FC_VV_REL);
+		fc_vv_check(r, q, Stw, St_ref, 0.10, FC_VV_REL);
+		/* the wall flux and the heat the air takes up agree */
+		snprintf(q, sizeof q, "%s_St_heat_balance_Rex%.0e", tag, Rex);
+		fc_vv_check(r, q, St, Stw, 0.02, FC_VV_REL);
 	}
-	snprintf(q, sizeof q, "%s_first_cell_yplus_max", tag);
-	fc_vv_check(r, q, ypmax, d0 < 1e-5 ? 2.0 : 100.0, 0, FC_VV_MAX);
+	if (ps->checks) {
+		snprintf(q, sizeof q, "%s_first_cell_yplus_max", tag);
+		fc_vv_check(r, q, ypmax, ps->d < 1e-5 ? 2.0 : 100.0, 0, FC_VV_MAX);
+	}
 	snprintf(q, sizeof q, "%s_converged", tag);
 	fc_vv_check(r, q, run.st.converged, 1, 0, FC_VV_MIN);
+done:
+	fc_heat_result_destroy(&hr);
 	fc_grid_free(&h.T);
 	fc_grid_free(&h.gamma);
 	tv_free(&run);
-	return FC_OK;
+	fc_ib_destroy(&ib);
+	return s;
 }
+
+/* the wall-resolved plate (first centre at y+ ~ 1) and the coarse one
+ * (y+ ~ 30-50) */
+static const double plate_d[2] = {6e-6, 2e-4};
 
 fc_status fc_vv_turb_plate(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
-	double St1[3], Cf1[3], St2[3], Cf2[3];
-	/* wall-resolved: first centre at y+ ~ 1; coarse: y+ ~ 30-50 */
-	FC_TRY(plate_run(r, "resolved", 6e-6, St1, Cf1));
-	FC_TRY(plate_run(r, "coarse", 2e-4, St2, Cf2));
+	plate_spec p[2] = {{"resolved", plate_d[0], -1, 0, 1, 1, {0}, {0}, {0}},
+	                   {"coarse", plate_d[1], -1, 0, 1, 1, {0}, {0}, {0}}};
+	FC_TRY(plate_run(r, &p[0]));
+	FC_TRY(plate_run(r, &p[1]));
 	for (int n = 0; n < 3; n++) {
 		char q[64];
 		snprintf(q, sizeof q, "h_coarse_vs_resolved_x%d", n);
-		fc_vv_check(r, q, St2[n], St1[n], 0.10, FC_VV_REL);
+		fc_vv_check(r, q, p[1].St_wall[n], p[0].St_wall[n], 0.10,
+		            FC_VV_REL);
+	}
+	return FC_OK;
+}
+
+/* The same plate with its wall immersed at fractions of a cell, heated as
+ * a study's fruit: the Stanton number at the three stations against the
+ * aligned wall's on the same cells (by the same heat balance) and over
+ * the positions, within the 10 % the issue asks of h between grids. */
+fc_status fc_vv_turb_plate_immersed(fc_vv_report *r, const fc_vv_opts *o)
+{
+	(void)o;
+	const double fr[4] = {0.1, 0.35, 0.6, 0.85};
+	/* the study's treatment with turb.immersed_walls = yes; knobs as
+	 * channel-immersed: FC_VV_ATTACH=0 (immersed_walls = no, laminar
+	 * links), FC_VV_WALL_FLOOR (ib.wall_floor, momentum and heat) */
+	const int attach = (int)fc_vv_env_double("FC_VV_ATTACH", 1);
+	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
+	for (int gr = 0; gr < 2; gr++) {
+		const char *gname = gr ? "coarse" : "resolved";
+		char tag[64];
+		snprintf(tag, sizeof tag, "aligned_%s", gname);
+		plate_spec ref = {tag, plate_d[gr], -1, 0, 1, 0, {0}, {0}, {0}};
+		FC_TRY(plate_run(r, &ref));
+		double smin[3], smax[3];
+		for (int n = 0; n < 3; n++) {
+			smin[n] = 1e30;
+			smax[n] = -1e30;
+		}
+		for (int q = 0; q < 4; q++) {
+			snprintf(tag, sizeof tag, "immersed_%s_at%.2f", gname, fr[q]);
+			plate_spec p = {tag, plate_d[gr], fr[q], attach, wfloor, 0,
+			                {0}, {0}, {0}};
+			FC_TRY(plate_run(r, &p));
+			for (int n = 0; n < 3; n++) {
+				snprintf(tag, sizeof tag, "immersed_%s_at%.2f_St_x%d_vs_"
+				         "aligned", gname, fr[q], n);
+				fc_vv_check(r, tag, p.St[n], ref.St[n], 0.10, FC_VV_REL);
+				smin[n] = fmin(smin[n], p.St[n]);
+				smax[n] = fmax(smax[n], p.St[n]);
+			}
+		}
+		for (int n = 0; n < 3; n++) {
+			snprintf(tag, sizeof tag, "immersed_%s_St_x%d_spread", gname, n);
+			fc_vv_check(r, tag, (smax[n] - smin[n]) / ref.St[n], 0.10, 0,
+			            FC_VV_MAX);
+		}
 	}
 	return FC_OK;
 }
