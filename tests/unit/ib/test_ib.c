@@ -313,6 +313,54 @@ static void test_heat_q_every(void **state)
 	conduction_free(&c);
 }
 
+/* A flat wall: the top of a sphere of radius 1e9 m at y_w = -0.6 (a sag
+ * of 5e-10 m across the box, and a body 1.6e10 cells wide, more than an
+ * int counts, whose surface bins must stay few), air at rest above it up
+ * to the inlet face y = 1 at T = 0, the other sides adiabatic (an outlet
+ * at x-high without flow among them). Conduction through the layer is
+ * linear, which Shortley-Weller links (ib.scalar_wall = node) reproduce
+ * exactly: the heat flow is k A / H to round-off, and the triangles carry
+ * all of it. */
+static void test_heat_flat_wall(void **state)
+{
+	(void)state;
+	fc_grid *g = cube_grid(16, -1, 2);
+	fc_flow_opts fo;
+	fc_flow_opts_default(&fo);
+	fo.bc[0][0].type = FC_BC_SYMMETRY; /* the x-high outlet stays: a
+	                                     * pressure level, nothing flows */
+	fo.bc[1][1].type = FC_BC_INLET;
+	fo.bc[1][1].vel[1] = -1e-12; /* entering; the profile stops it */
+	fo.init[0] = fo.init[1] = fo.init[2] = 0;
+	fc_flow *f = NULL;
+	FC_ASSERT_OK(fc_flow_create(g, &fo, &f));
+	FC_ASSERT_OK(fc_flow_set_profile(f, 1, 1, still, NULL));
+	const double R = 1e9, yw = -0.6;
+	fc_vec3 cen = fc_v3(0, yw - R, 0);
+	fc_ib_opts io;
+	fc_ib_opts_default(&io);
+	io.allow_outside = 1;
+	io.scalar_centroid = 0;
+	fc_ib *ib = NULL;
+	FC_ASSERT_OK(fc_ib_create_spheres(g, NULL, 1, &cen, &R, &io, &ib));
+	FC_ASSERT_OK(fc_ib_attach(ib, f));
+	fc_heat_opts ho;
+	conduction_opts(&ho, 1e-13, 1e-12);
+	ho.vapour = 0;
+	fc_heat_result *hr = NULL;
+	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hr));
+	double q = ho.k * 2 * 2 * 1.0 / (1 - yw);
+	FC_ASSERT_CLOSE(hr->heat.fruit, q, 1e-7, 0);
+	double tri = 0;
+	for (int t = 0; t < hr->ntri_total; t++)
+		tri += hr->tri_q[t] * hr->tri_area[t];
+	FC_ASSERT_CLOSE(tri, hr->heat.fruit, 1e-9, 0);
+	fc_heat_result_destroy(&hr);
+	fc_ib_destroy(&ib);
+	fc_flow_destroy(&f);
+	fc_grid_destroy(&g);
+}
+
 /* A wall law for the floor test: half the molecular diffusivity k/c_p
  * of the options `user` on every link. */
 static double half_gamma(void *user, const fc_ib_link *l, double y, double Pr)
@@ -669,6 +717,7 @@ int main(void)
 		cmocka_unit_test(test_heat_wall_pattern),
 		cmocka_unit_test(test_heat_q_every),
 		cmocka_unit_test(test_heat_wall_floor),
+		cmocka_unit_test(test_heat_flat_wall),
 		cmocka_unit_test(test_heat_stop_estimate),
 		cmocka_unit_test(test_heat_krylov),
 		cmocka_unit_test(test_heat_unbalanced_flow),
