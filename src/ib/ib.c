@@ -1027,6 +1027,14 @@ static fc_status momentum_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 			Gn = m->A * (tu + fmax(dt - tu, 0.0) * r * r);
 			eq->b[P] += (Gn - G) * eq->x[P];
 		}
+		/* below the laminar link (a floor under 1), the link itself
+		 * stays in the matrix and the difference is deferred, (Gs) u
+		 * = ... + (Gs - Gn) u_old: the pressure coupling of the cut
+		 * cells is that of the whole floor, the converged shear the
+		 * wall law's */
+		double Gs = fmax(Gn, a / m->theta);
+		eq->b[P] += (Gs - Gn) * eq->x[P];
+		Gn = Gs;
 		/* the diagonal keeps at least the sum of the other links plus
 		 * the wall's: early on, a net inflow into the control volume
 		 * leaves a_P below the sum of the links, and taking a larger
