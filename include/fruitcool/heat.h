@@ -93,8 +93,8 @@ typedef struct fc_heat_opts {
 	void *wall_user;   /**< first argument of wall_gamma */
 	/** With wall_gamma: the fraction of the laminar conductance D/θ
 	 * (whose D carries the eddy diffusivity) that a link keeps at least;
-	 * 1 (default) the whole, as the momentum links' fc_ib_opts.wall_floor
-	 * (docs/turb.md). */
+	 * FC_IB_WALL_FLOOR by default, 1 the whole, as the momentum links'
+	 * fc_ib_opts.wall_floor (docs/turb.md). */
 	double wall_floor;
 	/** Wall temperature of every surface triangle [°C], all bodies in
 	 * the order of fc_ib_body_mesh() (as the result's tri_start): a

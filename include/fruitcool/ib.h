@@ -79,9 +79,20 @@ typedef struct fc_ib_opts {
 	                         (fc_ib_set_wall_viscosity): the fraction of
 	                         its laminar coefficient (whose face viscosity
 	                         carries the eddy viscosity) that a link keeps
-	                         at least; 1 (default) the whole, 0 the wall
-	                         law alone (docs/turb.md, channel-immersed) */
+	                         at least; FC_IB_WALL_FLOOR by default, 1 the
+	                         whole, 0 the wall law alone (docs/turb.md,
+	                         channel-immersed, plate-immersed). The whole
+	                         laminar coefficient stays in the matrix, the
+	                         rest deferred */
 } fc_ib_opts;
+
+/** Default of fc_ib_opts.wall_floor and fc_heat_opts.wall_floor (and of
+ * the key ib.wall_floor): a fifth of the laminar link. It is never
+ * reached on the immersed channel and plate, where the wall laws alone
+ * are within 4 % of the grid-aligned wall on coarse cells (but for one
+ * position of the plate), and it puts the turbulent sphere's drag on the
+ * standard curve. */
+#define FC_IB_WALL_FLOOR 0.2
 
 /** The wall fraction of a scalar cut link measured to the centroid of the
  * fluid part of the cell along the link: the wall at θL from the centre

@@ -32,7 +32,7 @@ void fc_heat_opts_default(fc_heat_opts *o)
 	o->nbins = 40;
 	o->hist_max = 4;
 	o->project = 1;
-	o->wall_floor = 1;
+	o->wall_floor = FC_IB_WALL_FLOOR;
 }
 
 double fc_heat_bytes_per_cell(const fc_heat_opts *o)

@@ -70,7 +70,7 @@ void fc_ib_opts_default(fc_ib_opts *o)
 	o->sharp = 1;
 	o->theta_min = 0.02;
 	o->band = 0;
-	o->wall_floor = 1;
+	o->wall_floor = FC_IB_WALL_FLOOR;
 	o->sphere_level = 4;
 	o->min_hole_cells = 3;
 	o->fill_pockets = 1;

@@ -789,8 +789,9 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	pq.flow.memory_limit = 0;
 	uint64_t hf = fc_params_hash_skip(&pq, "study,grid,flow,turb,ib",
 	                                  not_flow);
-	/* the wall-law floor changes the flow, but only away from its
-	 * default: folders written before the key keep their stamps */
+	/* the wall-law floor changes the flow; hashed away from 1 (its
+	 * value before the key), so that folders written before keep
+	 * their stamps */
 	if (fabs(p.ib.wall_floor - 1) > 0)
 		hf = fc_hash_bytes(hf, &p.ib.wall_floor, sizeof p.ib.wall_floor);
 	uint64_t *hfs[2] = {&hf_old, &hf};

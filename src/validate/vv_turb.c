@@ -421,7 +421,8 @@ fc_status fc_vv_turb_channel_immersed(fc_vv_report *r, const fc_vv_opts *o)
 	 * FC_VV_ATTACH=0 (immersed_walls = no), FC_VV_WALL_FLOOR=0
 	 * (the wall law alone on the momentum links) */
 	const int attach = (int)fc_vv_env_double("FC_VV_ATTACH", 1);
-	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
+	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR",
+	                                        FC_IB_WALL_FLOOR);
 	double ref[2];
 	FC_TRY(aligned_channel(r, "aligned_coarse", 0, &ref[0]));
 	FC_TRY(aligned_channel(r, "aligned_resolved", 1, &ref[1]));
@@ -614,8 +615,8 @@ static fc_status heat_iteration(void *user, fc_flow *f, const fc_flow_iter *it)
  * plate transports the temperature with the flow (Kader's law at the
  * side); an immersed one is heated by fc_heat_solve() on the converged
  * flow, as a study's fruit, the cut links under the wall laws when
- * `attach` (turb.immersed_walls = yes) and laminar (the default) when
- * not. */
+ * `attach` (turb.immersed_walls = yes, the default) and laminar when
+ * not (= no). */
 typedef struct plate_spec {
 	const char *tag;
 	double d;
@@ -871,7 +872,8 @@ fc_status fc_vv_turb_plate_immersed(fc_vv_report *r, const fc_vv_opts *o)
 	 * channel-immersed: FC_VV_ATTACH=0 (immersed_walls = no, laminar
 	 * links), FC_VV_WALL_FLOOR (ib.wall_floor, momentum and heat) */
 	const int attach = (int)fc_vv_env_double("FC_VV_ATTACH", 1);
-	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR", 1);
+	const double wfloor = fc_vv_env_double("FC_VV_WALL_FLOOR",
+	                                        FC_IB_WALL_FLOOR);
 	for (int gr = 0; gr < 2; gr++) {
 		const char *gname = gr ? "coarse" : "resolved";
 		char tag[64];

@@ -375,7 +375,7 @@ static double half_gamma(void *user, const fc_ib_link *l, double y, double Pr)
 /* fc_heat_opts.wall_floor: a link under a wall law keeps at least that
  * fraction of its laminar conductance. With a law at half the laminar
  * value (no flow, so the laminar D is the molecular k/c_p), the whole
- * floor (the default) gives the laminar solve exactly, none of it the
+ * floor gives the laminar solve exactly, none of it the
  * law's, and a floor of 0.75 lies between them. */
 static void test_heat_wall_floor(void **state)
 {
@@ -391,7 +391,8 @@ static void test_heat_wall_floor(void **state)
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h0));
 	ho.wall_gamma = half_gamma;
 	ho.wall_user = &ho;
-	FC_ASSERT_CLOSE(ho.wall_floor, 1.0, 0, 0); /* the default */
+	FC_ASSERT_CLOSE(ho.wall_floor, FC_IB_WALL_FLOOR, 0, 0); /* the default */
+	ho.wall_floor = 1;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h1));
 	ho.wall_floor = 0.75;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &h75));
