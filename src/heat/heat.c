@@ -2,7 +2,6 @@
  * fluxes and heat-transfer coefficients; balances. See docs/heat.md. */
 #include "fruitcool/heat.h"
 
-#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -285,17 +284,17 @@ static fc_status bins_make(const fc_mesh *m, double h, tri_bins *b)
 	 * 2^20 bins and four times as many as triangles (a body much larger
 	 * than the cells: a flat wall's sphere) */
 	long nb;
-	for (;;) {
+	for (;; h *= 2) {
+		int fits = 1;
 		nb = 1;
 		for (int a = 0; a < 3; a++) {
 			double na = floor(l[a] / h) + 1;
-			b->n[a] = na < 1e9 ? (int)na : 1000000000;
-			nb = b->n[a] > 512 || nb > LONG_MAX / 1024 ? LONG_MAX / 1024 :
-			                                             nb * b->n[a];
+			fits = fits && na <= 512;
+			b->n[a] = fits ? (int)na : 1;
+			nb *= b->n[a];
 		}
-		if (nb <= 1L << 20 || nb <= 4L * m->nt + 64)
+		if (fits && (nb <= 1L << 20 || nb <= 4L * m->nt + 64))
 			break;
-		h *= 2;
 	}
 	b->h = h;
 	b->start = fc_calloc((size_t)nb + 1, sizeof *b->start);
