@@ -19,6 +19,29 @@ static inline double fc_vv_env_double(const char *name, double def)
 	return v && *v ? atof(v) : def;
 }
 
+/* The heat options of a case on a converged flow: c_p 1 and conductivity
+ * `k` (mu / Pr), the inlet at 0 and the wall at 1, no vapour, stopped at
+ * a residual of 1e-9 or 3000 iterations; with a turbulence model `t`
+ * attached to the bodies, Kader's law on the cut links, never below the
+ * fraction `floor` of the laminar link (NULL: the laminar links). */
+static inline void fc_vv_heat_opts(fc_heat_opts *ho, double k, fc_turb *t,
+                                   double floor)
+{
+	fc_heat_opts_default(ho);
+	ho->cp = 1;
+	ho->k = k;
+	ho->t_in = 0;
+	ho->t_fruit = 1;
+	ho->vapour = 0;
+	ho->tol = 1e-9;
+	ho->max_iter = 3000;
+	if (t) {
+		ho->wall_gamma = fc_turb_ib_wall_gamma;
+		ho->wall_user = t;
+		ho->wall_floor = floor;
+	}
+}
+
 /* A sphere (D = 1, U = 1, rho = 1) in uniform flow, as the sphere cases
  * run it (vv_ib.c): its settings and what it measured. */
 typedef struct fc_vv_sphere fc_vv_sphere;

@@ -233,18 +233,9 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	FC_TRY_GOTO(s, fc_ib_body_forces(ib, f, fb), done);
 	sc->cd_surf = fb[0] / (0.5 * rho * U * U * aref);
 	fc_heat_opts ho;
-	fc_heat_opts_default(&ho);
-	ho.cp = 1;
-	ho.k = fo.mu / sc->pr;
-	ho.t_in = 0;
-	ho.t_fruit = 1;
-	ho.vapour = 0;
-	ho.tol = 1e-9;
-	ho.max_iter = 3000;
+	fc_vv_heat_opts(&ho, fo.mu / sc->pr, tb && sc->wall_ib ? tb : NULL,
+	                io.wall_floor);
 	if (tb && sc->wall_ib) {
-		ho.wall_gamma = fc_turb_ib_wall_gamma;
-		ho.wall_user = tb;
-		ho.wall_floor = io.wall_floor;
 		/* mean y+ of the first cells (true wall distance) */
 		int nw;
 		const fc_ib_wall_cell *wc = fc_ib_wall_cells(ib, &nw);

@@ -761,19 +761,8 @@ static fc_status plate_run(fc_vv_report *r, plate_spec *ps)
 		s = fc_flow_solve(run.f, &run.st);
 	if (s == FC_OK && imm) {
 		fc_heat_opts ho;
-		fc_heat_opts_default(&ho);
-		ho.cp = 1;
-		ho.k = mu / Pr;
-		ho.t_in = 0;
-		ho.t_fruit = 1;
-		ho.vapour = 0;
-		ho.tol = 1e-9;
-		ho.max_iter = 3000;
-		if (ps->attach) {
-			ho.wall_gamma = fc_turb_ib_wall_gamma;
-			ho.wall_user = run.t;
-			ho.wall_floor = ps->wall_floor;
-		}
+		fc_vv_heat_opts(&ho, mu / Pr, ps->attach ? run.t : NULL,
+		                ps->wall_floor);
 		s = fc_heat_solve(run.f, ib, &ho, &hr);
 	}
 	if (s != FC_OK)
