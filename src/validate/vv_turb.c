@@ -179,6 +179,28 @@ static double wall_law_integral(double d, double l, double U, double nu)
 	return s * l / (3.0 * n);
 }
 
+/* A flat immersed wall at y = yw on the serial grid `g` of the flow `f`:
+ * the top of a sphere of radius R (so large that it is flat across the
+ * domain) under the middle of the grid in x and z, which may cross the
+ * box sides, its links at the floor `floor` (ib.wall_floor), attached to
+ * `f`. Knob: FC_VV_SCALAR_CENTROID=0 measures the scalar links to the
+ * cell centres (ib.scalar_wall = node). */
+static fc_status flat_wall_ib(const fc_grid *g, fc_flow *f, double yw,
+                              double R, double floor, fc_ib **ib)
+{
+	fc_ib_opts io;
+	fc_ib_opts_default(&io);
+	io.allow_outside = 1;
+	io.sphere_level = 1;
+	io.wall_floor = floor;
+	io.scalar_centroid = (int)fc_vv_env_double("FC_VV_SCALAR_CENTROID",
+	                                           io.scalar_centroid);
+	fc_vec3 c = fc_v3(0.5 * (g->x[0][0] + g->x[0][g->n[0]]), yw - R,
+	                  0.5 * (g->x[2][0] + g->x[2][g->n[2]]));
+	FC_TRY(fc_ib_create_spheres(g, NULL, 1, &c, &R, &io, ib));
+	return fc_ib_attach(*ib, f);
+}
+
 /* Cf against Dean and the log law; returns Cf in spec->cf. */
 static fc_status channel_run(fc_vv_report *r, channel_spec *cs)
 {
@@ -220,17 +242,9 @@ static fc_status channel_run(fc_vv_report *r, channel_spec *cs)
 	}
 	fc_status s = fc_flow_create(run.g, &fo, &run.f);
 	body_force bf = {G, yw, NULL};
-	const double R = 1e5; /* the wall's sphere: a sag of 6e-8 h */
 	if (s == FC_OK && yw > 0) {
-		fc_ib_opts io;
-		fc_ib_opts_default(&io);
-		io.allow_outside = 1;
-		io.sphere_level = 1;
-		io.wall_floor = cs->wall_floor;
-		fc_vec3 c = fc_v3(0.1, yw - R, 0.05);
-		if ((s = fc_ib_create_spheres(g, NULL, 1, &c, &R, &io, &ib)) ==
-		    FC_OK)
-			s = fc_ib_attach(ib, run.f);
+		/* the wall's sphere: a sag of 6e-8 h */
+		s = flat_wall_ib(g, run.f, yw, 1e5, cs->wall_floor, &ib);
 		if (s == FC_OK)
 			bf.cls = fc_ib_cell_class(ib);
 	}
@@ -706,20 +720,9 @@ static fc_status plate_run(fc_vv_report *r, plate_spec *ps)
 	fc_status s = fc_flow_create(run.g, &fo, &run.f);
 	plate_inlet pin = {U, yw};
 	if (s == FC_OK && imm) {
-		fc_ib_opts io;
-		fc_ib_opts_default(&io);
-		io.allow_outside = 1;
-		io.sphere_level = 1;
-		io.wall_floor = ps->wall_floor;
-		io.scalar_centroid = (int)fc_vv_env_double("FC_VV_SCALAR_CENTROID",
-		                                           io.scalar_centroid);
 		/* the wall's sphere: a sag of 1.3e-8 L over the plate, 0.2 %
 		 * of the resolved cells */
-		const double R = 1e7;
-		fc_vec3 c = fc_v3(0.5 * L, yw - R, 0.005);
-		s = fc_ib_create_spheres(g, NULL, 1, &c, &R, &io, &ib);
-		if (s == FC_OK)
-			s = fc_ib_attach(ib, run.f);
+		s = flat_wall_ib(g, run.f, yw, 1e7, ps->wall_floor, &ib);
 		if (s == FC_OK)
 			s = fc_flow_set_profile(run.f, 0, 0, plate_profile, &pin);
 	}
