@@ -639,7 +639,7 @@ typedef struct plate_spec {
 	double wall_floor;
 	int checks;      /* 1: against the correlations */
 	double St[3];    /* out: by the column heat balances */
-	double St_wall[3], Cf[3]; /* out, aligned plates: from the wall laws */
+	double St_wall[3]; /* out, aligned plates: from the wall law */
 } plate_spec;
 
 /* the stations, within the ranges of both correlations (Re_x <= 5e6)
@@ -802,7 +802,6 @@ static fc_status plate_run(fc_vv_report *r, plate_spec *ps)
 		double Cf = tau / (0.5 * rho * U * U);
 		ypmax = fmax(ypmax, yp);
 		ps->St_wall[n] = Stw;
-		ps->Cf[n] = Cf;
 		fc_log(FC_LOG_INFO, "plate %s x %.3f Re_x %.3g: y+ %.2f Cf %.5f "
 		                    "(%.5f) St %.6f (%.6f), by the heat balance "
 		                    "%.6f", tag, x, Rex, yp, Cf, Cf_ref, Stw, St_ref,
@@ -839,8 +838,8 @@ static const double plate_d[2] = {6e-6, 2e-4};
 fc_status fc_vv_turb_plate(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
-	plate_spec p[2] = {{"resolved", plate_d[0], -1, 0, 1, 1, {0}, {0}, {0}},
-	                   {"coarse", plate_d[1], -1, 0, 1, 1, {0}, {0}, {0}}};
+	plate_spec p[2] = {{"resolved", plate_d[0], -1, 0, 1, 1, {0}, {0}},
+	                   {"coarse", plate_d[1], -1, 0, 1, 1, {0}, {0}}};
 	FC_TRY(plate_run(r, &p[0]));
 	FC_TRY(plate_run(r, &p[1]));
 	for (int n = 0; n < 3; n++) {
@@ -870,7 +869,7 @@ fc_status fc_vv_turb_plate_immersed(fc_vv_report *r, const fc_vv_opts *o)
 		const char *gname = gr ? "coarse" : "resolved";
 		char tag[64];
 		snprintf(tag, sizeof tag, "aligned_%s", gname);
-		plate_spec ref = {tag, plate_d[gr], -1, 0, 1, 0, {0}, {0}, {0}};
+		plate_spec ref = {tag, plate_d[gr], -1, 0, 1, 0, {0}, {0}};
 		FC_TRY(plate_run(r, &ref));
 		double smin[3], smax[3];
 		for (int n = 0; n < 3; n++) {
@@ -880,7 +879,7 @@ fc_status fc_vv_turb_plate_immersed(fc_vv_report *r, const fc_vv_opts *o)
 		for (int q = 0; q < 4; q++) {
 			snprintf(tag, sizeof tag, "immersed_%s_at%.2f", gname, fr[q]);
 			plate_spec p = {tag, plate_d[gr], fr[q], attach, wfloor, 0,
-			                {0}, {0}, {0}};
+			                {0}, {0}};
 			FC_TRY(plate_run(r, &p));
 			for (int n = 0; n < 3; n++) {
 				snprintf(tag, sizeof tag, "immersed_%s_at%.2f_St_x%d_vs_"
