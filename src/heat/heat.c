@@ -632,6 +632,8 @@ again:
 	rv = 0;
 	dq = HUGE_VAL;
 	nq = 0;
+	st.relax = sv.relax = 1.0;
+	double r_stall = HUGE_VAL;
 	for (it = 0; it < o->max_iter; it++) {
 		FC_TRY_GOTO(s, fc_flow_scalar_solve(f, &st, r->T, &rt), fail);
 		if (o->vapour)
@@ -653,6 +655,20 @@ again:
 		}
 		FC_CHECK_GOTO(s, isfinite(rt) && isfinite(rv), FC_ERR_DIVERGED, fail,
 		              "heat: the scalar solve gave NaN at iteration %d", it);
+		/* a residual that stops falling above the tolerance is a cycle
+		 * of the convection limiter (x_A -> x_B -> x_A, seen as the same
+		 * residual at every check): under-relaxing the updates breaks
+		 * it, and leaves the converged solution as it is */
+		if ((it + 1) % 50 == 0) {
+			double rn = fmax(rt, rv);
+			if (rn >= o->tol && rn > 0.9 * r_stall && st.relax > 0.55) {
+				st.relax = sv.relax = st.relax - 0.15;
+				fc_log(FC_LOG_DEBUG, "heat: the residual %.3e stalled "
+				       "(%.3e 50 iterations before): relaxation %.2f",
+				       rn, r_stall, st.relax);
+			}
+			r_stall = rn;
+		}
 		/* the normalised residual alone stops too early where diffusion
 		 * dominates (a closed corner of a box): also require the heat
 		 * and vapour flows of the fruit to stay put, sampled every

@@ -22,6 +22,10 @@ for f in case.used.ini run.log results.csv report.md report.html \
          cfd/fruit-2/h-checks.tsv figures/h-checks-fruit-2.png; do
 	[ -s "run/$f" ] || fail "run/$f missing"
 done
+# the final heat solves converge on these (unconverged) flows: a cycle of
+# the convection limiter once held them at a residual just above heat.tol
+# for all of heat.max_iter
+grep "heat: not converged" err.txt && fail "a final heat solve did not converge"
 head -1 run/results.csv | grep -q "^airflow_l_per_kg_s,geometry,dp_box_Pa,dp_fruit_Pa,h_avg_W_m2K" ||
 	fail "results.csv lacks the Table 1 columns"
 [ "$(grep -c '^2,' run/results.csv)" -eq 2 ] || fail "results.csv: two rows expected"

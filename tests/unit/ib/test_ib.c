@@ -688,6 +688,11 @@ static void test_heat_unbalanced_flow(void **state)
 	/* projected first (the default), the same flow's mass error is gone:
 	 * the conservative form is bounded and the balance closes */
 	ho.project = 1;
+	/* the balance closes to what the solve converged: heat.flux_tol 1e-5
+	 * stopped it at an imbalance of 1.4e-6 (the default solve ran all
+	 * 3000 iterations, held by a limiter cycle, before the relaxation
+	 * that breaks such cycles) */
+	ho.qtol = 1e-8;
 	fc_heat_result *hp;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hp));
 	assert_int_equal(hp->bounded, 0);
