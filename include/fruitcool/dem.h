@@ -83,6 +83,7 @@ typedef struct fc_dem_opts {
 	double gap;           /* clearance of the insertion lattice [m] */
 	double lid_speed;     /* [m s^-1] */
 	int rescan;           /* full node scan every this many steps */
+	int lid_rescan;       /* ... under the lid (0: rescan) */
 	double settle_damping; /* Cundall local damping of the settling phase */
 } fc_dem_opts;
 

@@ -63,6 +63,7 @@ fc_status fc_dem_opts_from_params(const fc_params *p, fc_dem_opts *o)
 	o->gap = k->gap;
 	o->lid_speed = k->lid_speed;
 	o->rescan = (int)k->rescan;
+	o->lid_rescan = (int)k->lid_rescan;
 	o->settle_damping = k->settle_damping;
 	FC_TRY(fc_dem_material_check(&o->mat));
 	return FC_OK;

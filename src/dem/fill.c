@@ -13,11 +13,73 @@ static int calm(const fc_dem *d)
 	       vmax < d->o.settle_speed;
 }
 
+/* Which fruit keeps a packing from settling (the debug log): the fastest
+ * surface point's body, its speed, spin and contacts; and the drift, which
+ * tells a fruit that moves from one that shakes in place. */
+static void log_fastest(const fc_dem *d, const char *label, double drift)
+{
+	int im = -1, nc = 0;
+	double sm = -1;
+	for (int i = 0; i < d->n; i++) {
+		fc_vec3 w = fc_dem_omega(d, i);
+		double s = fc_v3_norm(d->v[i]) +
+		           fc_v3_norm(w) * d->shape[d->sh[i]].r_max;
+		if (s > sm) {
+			sm = s;
+			im = i;
+		}
+	}
+	if (im < 0)
+		return;
+	for (int c = 0; c < d->nout; c++)
+		nc += d->out[c].a == im || d->out[c].b == im;
+	fc_vec3 w = fc_dem_omega(d, im), v = d->v[im], x = d->x[im];
+	fc_log(FC_LOG_DEBUG, "%s: t %.3f s: fastest fruit %d at (%.4f, %.4f, "
+	       "%.4f) m: v (%.2e, %.2e, %.2e) m/s, omega (%.2e, %.2e, %.2e) "
+	       "rad/s, %d contacts; every surface point's mean speed since the "
+	       "last check below %.3g m/s", label, d->t, im + 1, x.x, x.y, x.z,
+	       v.x, v.y, v.z, w.x, w.y, w.z, nc, drift);
+}
+
+/* The fastest surface point's mean speed since the last check: how far
+ * each fruit's centre moved plus its turn times its largest radius, over
+ * the time between; the poses are updated to the current ones. */
+static double drift_speed(const fc_dem *d, fc_vec3 *x0, fc_quat *q0,
+                          double *t0)
+{
+	double sm = 0, dt = d->t - *t0;
+	for (int i = 0; i < d->n; i++) {
+		fc_quat a = q0[i], b = d->q[i];
+		double c = fabs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z);
+		double turn = 2 * acos(fmin(c, 1.0));
+		double s = fc_v3_norm(fc_v3_sub(d->x[i], x0[i])) +
+		           turn * d->shape[d->sh[i]].r_max;
+		sm = fmax(sm, s);
+		x0[i] = d->x[i];
+		q0[i] = d->q[i];
+	}
+	*t0 = d->t;
+	return dt > 0 ? sm / dt : HUGE_VAL;
+}
+
 static fc_status run_until_settled(fc_dem *d, double t_begin, const char *label,
                                    int *settled)
 {
 	*settled = 0;
 	int ok = 0;
+	fc_status s = FC_OK;
+	/* the poses at the last check, for the debug log's drift */
+	const int dbg = fc_log_get_level() >= FC_LOG_DEBUG;
+	fc_vec3 *x0 = NULL;
+	fc_quat *q0 = NULL;
+	double tp = d->t;
+	if (dbg && d->n > 0) {
+		x0 = fc_malloc((size_t)d->n, sizeof *x0);
+		q0 = fc_malloc((size_t)d->n, sizeof *q0);
+		FC_CHECK_GOTO(s, x0 && q0, FC_ERR_NOMEM, done, "out of memory");
+		memcpy(x0, d->x, (size_t)d->n * sizeof *x0);
+		memcpy(q0, d->q, (size_t)d->n * sizeof *q0);
+	}
 	double t_next = d->t + d->o.check_interval;
 	double t_end = t_begin + d->o.t_max;
 	int chunk = (int)ceil(d->o.check_interval / d->dt);
@@ -25,11 +87,14 @@ static fc_status run_until_settled(fc_dem *d, double t_begin, const char *label,
 	fc_progress_begin(&pr, label, d->o.t_max, "s simulated");
 	while (d->t < t_end) {
 		int left = (int)ceil((t_end - d->t) / d->dt - 1e-9);
-		FC_TRY(fc_dem_step(d, chunk < left ? chunk : (left > 0 ? left : 1)));
+		FC_TRY_GOTO(s, fc_dem_step(d, chunk < left ? chunk :
+		                                          (left > 0 ? left : 1)),
+		            done);
 		if (fc_interrupt_requested()) {
 			fc_progress_end(&pr, "interrupted");
-			return FC_FAIL(FC_ERR_INTERRUPTED,
-			               "packing interrupted at t = %.2f s", d->t);
+			s = FC_FAIL(FC_ERR_INTERRUPTED,
+			            "packing interrupted at t = %.2f s", d->t);
+			goto done;
 		}
 		double vmax, ke = fc_dem_kinetic(d, &vmax);
 		char extra[128];
@@ -39,6 +104,8 @@ static fc_status run_until_settled(fc_dem *d, double t_begin, const char *label,
 		if (d->t + 1e-12 < t_next)
 			continue;
 		t_next += d->o.check_interval;
+		if (x0)
+			log_fastest(d, label, drift_speed(d, x0, q0, &tp));
 		if (d->t - t_begin < d->o.t_min)
 			continue;
 		ok = calm(d) ? ok + 1 : 0;
@@ -49,7 +116,10 @@ static fc_status run_until_settled(fc_dem *d, double t_begin, const char *label,
 	}
 	pr.done = d->t - t_begin;
 	fc_progress_end(&pr, *settled ? "settled" : "NOT settled");
-	return FC_OK;
+done:
+	fc_free(x0);
+	fc_free(q0);
+	return s;
 }
 
 fc_status fc_dem_settle(fc_dem *d, int *settled)
@@ -179,7 +249,24 @@ static fc_status place_layered(fc_dem *d, const fc_fill_opts *o, double *z_top)
 	return FC_OK;
 }
 
+static fc_status lower_lid_scans(fc_dem *d, double z_final, int *settled);
+
+/* The lid and the settling under it, with full node scans every
+ * packing.lid_rescan steps: the loaded contacts under a lid persist, and
+ * tracked from their last maxima between scans they kept a chatter of
+ * ~0.01 m/s in place that never settled (the quick box: 20 s of
+ * re-settling with rescans every 20 or 5 steps, 0.7 s with every step). */
 static fc_status lower_lid(fc_dem *d, double z_final, int *settled)
+{
+	int r = d->o.rescan;
+	if (d->o.lid_rescan > 0)
+		d->o.rescan = d->o.lid_rescan;
+	fc_status s = lower_lid_scans(d, z_final, settled);
+	d->o.rescan = r;
+	return s;
+}
+
+static fc_status lower_lid_scans(fc_dem *d, double z_final, int *settled)
 {
 	double top = -INFINITY;
 	for (int i = 0; i < d->n; i++)

@@ -34,6 +34,27 @@ grep -q "settled" pack.txt || fail "summary line"
 "$bin" -q pack tiny.ini --out run2 > /dev/null
 cmp run/packing.csv run2/packing.csv || fail "same seed gave another packing"
 
+# the seed's carton under its lid: the fruit that the lid presses settle
+# (with the contacts tracked between full scans there, they kept a chatter
+# of ~0.01 m/s in place and never did, packing.lid_rescan)
+cat > lid.ini <<'INI'
+[shape]
+model = braeburn
+count = 20
+seed = 1
+resolution = 3
+
+[package]
+preset = supervent
+lid = yes
+
+[packing]
+count = 55
+seed = 1
+INI
+"$bin" -q pack lid.ini --out lid > lid.txt 2> liderr.txt || { cat lid.txt liderr.txt; fail "the packing under the lid did not settle"; }
+grep -q "^settled	1" lid/packing-summary.tsv || fail "lid: summary says not settled"
+
 expect_fail() {
 	msg=$1; shift
 	if "$@" > out.txt 2> err.txt; then fail "should have failed: $*"; fi
