@@ -233,8 +233,14 @@ fc_status fc_vv_sphere_run(fc_vv_sphere *sc)
 	FC_TRY_GOTO(s, fc_ib_body_forces(ib, f, fb), done);
 	sc->cd_surf = fb[0] / (0.5 * rho * U * U * aref);
 	fc_heat_opts ho;
-	fc_vv_heat_opts(&ho, fo.mu / sc->pr, tb && sc->wall_ib ? tb : NULL,
+	/* diagnostic knobs: FC_VV_HEAT_LAMINAR=1 heats through laminar cut
+	 * links on a flow with the wall treatment, FC_VV_HEAT_PRT sets the
+	 * turbulent Prandtl number (1e8: no eddy diffusivity) */
+	const int heat_law = tb && sc->wall_ib &&
+	                     fc_vv_env_double("FC_VV_HEAT_LAMINAR", 0) < 0.5;
+	fc_vv_heat_opts(&ho, fo.mu / sc->pr, heat_law ? tb : NULL,
 	                io.wall_floor);
+	ho.prt = fc_vv_env_double("FC_VV_HEAT_PRT", ho.prt);
 	if (tb && sc->wall_ib) {
 		/* mean y+ of the first cells (true wall distance) */
 		int nw;
