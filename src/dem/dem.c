@@ -477,6 +477,12 @@ fc_vec3 fc_dem_omega(const fc_dem *d, int i)
 	return fc_quat_rotate(d->q[i], wb);
 }
 
+double fc_dem_surface_speed(const fc_dem *d, int i)
+{
+	return fc_v3_norm(d->v[i]) +
+	       fc_v3_norm(fc_dem_omega(d, i)) * d->shape[d->sh[i]].r_max;
+}
+
 void fc_dem_get_body(const fc_dem *d, int i, fc_dem_body *b)
 {
 	const dem_shape *s = &d->shape[d->sh[i]];
@@ -533,9 +539,7 @@ double fc_dem_kinetic(const fc_dem *d, double *vmax)
 		fc_vec3 w = fc_dem_omega(d, i);
 		e += 0.5 * d->m[i] * fc_v3_norm2(d->v[i]) +
 		     0.5 * fc_v3_dot(w, d->L[i]);
-		double s = fc_v3_norm(d->v[i]) +
-		           fc_v3_norm(w) * d->shape[d->sh[i]].r_max;
-		sm = fmax(sm, s);
+		sm = fmax(sm, fc_dem_surface_speed(d, i));
 	}
 	if (vmax)
 		*vmax = sm;

@@ -126,5 +126,7 @@ double fc_dem_phi(const fc_dem *d, int i, fc_vec3 x, fc_vec3 *n);
 int fc_dem_wall_plane(const fc_dem *d, int w, fc_vec3 *n, double *c);
 /* Angular velocity of body i. */
 fc_vec3 fc_dem_omega(const fc_dem *d, int i);
+/* Bound on the speed of body i's surface points: |v| + |omega| r_max. */
+double fc_dem_surface_speed(const fc_dem *d, int i);
 
 #endif

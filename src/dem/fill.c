@@ -21,9 +21,7 @@ static void log_fastest(const fc_dem *d, const char *label, double drift)
 	int im = -1, nc = 0;
 	double sm = -1;
 	for (int i = 0; i < d->n; i++) {
-		fc_vec3 w = fc_dem_omega(d, i);
-		double s = fc_v3_norm(d->v[i]) +
-		           fc_v3_norm(w) * d->shape[d->sh[i]].r_max;
+		double s = fc_dem_surface_speed(d, i);
 		if (s > sm) {
 			sm = s;
 			im = i;
@@ -249,23 +247,6 @@ static fc_status place_layered(fc_dem *d, const fc_fill_opts *o, double *z_top)
 	return FC_OK;
 }
 
-static fc_status lower_lid_scans(fc_dem *d, double z_final, int *settled);
-
-/* The lid and the settling under it, with full node scans every
- * packing.lid_rescan steps: the loaded contacts under a lid persist, and
- * tracked from their last maxima between scans they kept a chatter of
- * ~0.01 m/s in place that never settled (the quick box: 20 s of
- * re-settling with rescans every 20 or 5 steps, 0.7 s with every step). */
-static fc_status lower_lid(fc_dem *d, double z_final, int *settled)
-{
-	int r = d->o.rescan;
-	if (d->o.lid_rescan > 0)
-		d->o.rescan = d->o.lid_rescan;
-	fc_status s = lower_lid_scans(d, z_final, settled);
-	d->o.rescan = r;
-	return s;
-}
-
 static fc_status lower_lid_scans(fc_dem *d, double z_final, int *settled)
 {
 	double top = -INFINITY;
@@ -286,6 +267,21 @@ static fc_status lower_lid_scans(fc_dem *d, double z_final, int *settled)
 	fc_progress_end(&pr, NULL);
 	FC_TRY(run_until_settled(d, d->t, "re-settling", settled));
 	return FC_OK;
+}
+
+/* The lid and the settling under it, with full node scans every
+ * packing.lid_rescan steps: the loaded contacts under a lid persist, and
+ * tracked from their last maxima between scans they kept a chatter of
+ * ~0.01 m/s in place that never settled (the quick box: 20 s of
+ * re-settling with rescans every 20 or 5 steps, 0.7 s with every step). */
+static fc_status lower_lid(fc_dem *d, double z_final, int *settled)
+{
+	int r = d->o.rescan;
+	if (d->o.lid_rescan > 0)
+		d->o.rescan = d->o.lid_rescan;
+	fc_status s = lower_lid_scans(d, z_final, settled);
+	d->o.rescan = r;
+	return s;
 }
 
 fc_status fc_dem_fill(fc_dem *d, const fc_fill_opts *o, fc_fill_stats *st)

@@ -1007,10 +1007,8 @@ static fc_status momentum_hook(void *user, fc_flow *f, fc_flow_eq *eq)
 		double muw = ib->wfn(ib->wuser, m->body, y, U);
 		/* never below the fraction wall_floor of the laminar link
 		 * (whose face viscosity carries the eddy viscosity of the
-		 * cells around; 1, the default: the whole link, so that the
-		 * wall law adds the shear the link misses where the first node
-		 * lies in the buffer or log layer; docs/turb.md,
-		 * channel-immersed) */
+		 * cells around; FC_IB_WALL_FLOOR by default, 1 the whole link;
+		 * docs/turb.md, channel-immersed, plate-immersed) */
 		double Gw = muw * m->A / y;
 		double G = fmax(Gw, ib->o.wall_floor * a / m->theta);
 		m->muw = G * y / m->A;
