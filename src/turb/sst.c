@@ -352,6 +352,59 @@ static void cell_velocity(fc_turb *t)
  * reads uc. Both as the last update of the run it resumes left them (to
  * the last bit but where that update clipped a cell next to a boundary:
  * its ghost kept the value before the clip). */
+/* The wall laws of every first cell, at the present cell velocity: the
+ * friction velocity and wall shear of the cells next to box walls and the
+ * friction velocity of the cells next to immersed bodies (which the heat
+ * links read), with the first cells' omega and production as a side
+ * effect (each update resets those before it uses them). */
+static void wall_laws(fc_turb *t)
+{
+	const fc_grid *g = t->g;
+	const double rho = t->rho, mu = t->mu;
+	/* first cells: friction velocity, omega, and (automatic treatment)
+	 * the production of the wall law */
+	for (long q = 0; q < t->nwc; q++) {
+		fc_turb_wcell *w = &t->wc[q];
+		if (w->imm)
+			continue;
+		long P = w->P;
+		double U2 = 0;
+		for (int c = 0; c < 3; c++)
+			if (c != w->a)
+				U2 += t->uc[c][P] * t->uc[c][P];
+		double U = sqrt(U2), y = w->y;
+		double ut = first_cell_laws(t, P, y, U);
+		w->utau = ut;
+		w->tau = t->o.wall == FC_TURB_WALL_AUTO ?
+		                 fc_turb_wall_blend(mu * U / y, rho * ut * ut,
+		                                    fc_turb_gamma_at(t, P)) :
+		                 rho * ut * ut;
+	}
+
+	/* cells next to immersed bodies: the same laws at the true wall
+	 * distance, with the speed tangential to the body */
+	for (int q = 0; q < t->niwc; q++) {
+		const fc_ib_wall_cell *w = &t->iwc[q];
+		long P = w->idx;
+		const double n[3] = {w->n.x, w->n.y, w->n.z};
+		double un = 0;
+		for (int c = 0; c < 3; c++)
+			un += t->uc[c][P] * n[c];
+		double U2 = 0;
+		for (int c = 0; c < 3; c++) {
+			double ut = t->uc[c][P] - un * n[c];
+			U2 += ut * ut;
+		}
+		double U = sqrt(U2);
+		/* a centre on the surface (within round-off) would give an
+		 * infinite viscous omega: bound y by a hundredth of the cell's
+		 * smallest width */
+		double hmin = fmin(g->dx[0][w->i], fmin(g->dx[1][w->j], g->dx[2][w->k]));
+		double y = fmax(w->dist, 0.01 * hmin);
+		t->utau_ib[P] = first_cell_laws(t, P, y, U);
+	}
+}
+
 fc_status fc_turb_state_read(fc_turb *t)
 {
 	fc_flow_scalar_opts so;
@@ -364,6 +417,10 @@ fc_status fc_turb_state_read(fc_turb *t)
 	if (t->gi)
 		FC_TRY(fill_zg(t->g, t->gi));
 	cell_velocity(t);
+	/* the wall laws the last update left: a run resumed with no
+	 * iteration left to do (already converged, or at flow.max_iter)
+	 * goes on to its heat solve with them */
+	wall_laws(t);
 	return FC_OK;
 }
 
@@ -458,48 +515,7 @@ fc_status fc_turb_update(fc_turb *t)
 					t->wlog[P] = 0;
 			}
 
-	/* first cells: friction velocity, omega, and (automatic treatment)
-	 * the production of the wall law */
-	for (long q = 0; q < t->nwc; q++) {
-		fc_turb_wcell *w = &t->wc[q];
-		if (w->imm)
-			continue;
-		long P = w->P;
-		double U2 = 0;
-		for (int c = 0; c < 3; c++)
-			if (c != w->a)
-				U2 += t->uc[c][P] * t->uc[c][P];
-		double U = sqrt(U2), y = w->y;
-		double ut = first_cell_laws(t, P, y, U);
-		w->utau = ut;
-		w->tau = t->o.wall == FC_TURB_WALL_AUTO ?
-		                 fc_turb_wall_blend(mu * U / y, rho * ut * ut,
-		                                    fc_turb_gamma_at(t, P)) :
-		                 rho * ut * ut;
-	}
-
-	/* cells next to immersed bodies: the same laws at the true wall
-	 * distance, with the speed tangential to the body */
-	for (int q = 0; q < t->niwc; q++) {
-		const fc_ib_wall_cell *w = &t->iwc[q];
-		long P = w->idx;
-		const double n[3] = {w->n.x, w->n.y, w->n.z};
-		double un = 0;
-		for (int c = 0; c < 3; c++)
-			un += t->uc[c][P] * n[c];
-		double U2 = 0;
-		for (int c = 0; c < 3; c++) {
-			double ut = t->uc[c][P] - un * n[c];
-			U2 += ut * ut;
-		}
-		double U = sqrt(U2);
-		/* a centre on the surface (within round-off) would give an
-		 * infinite viscous omega: bound y by a hundredth of the cell's
-		 * smallest width */
-		double hmin = fmin(g->dx[0][w->i], fmin(g->dx[1][w->j], g->dx[2][w->k]));
-		double y = fmax(w->dist, 0.01 * hmin);
-		t->utau_ib[P] = first_cell_laws(t, P, y, U);
-	}
+	wall_laws(t);
 
 	/* diffusivities */
 	for (int k = 0; k < g->n[2]; k++)

@@ -479,6 +479,27 @@ static void test_restart_cross(void **state)
 		                      fc_turb_field(tb, q));
 	/* and so do the residuals it reports */
 	assert_memory_equal(sa.res, sb.res, sizeof sa.res);
+	/* a run resumed with no iteration left to do (here: at its cap) has
+	 * the wall laws of the run it resumes, for what it computes next
+	 * (the heat links read them) */
+	fc_grid *gd;
+	fc_flow *fd;
+	fc_turb *td = NULL;
+	fc_flow_stats sd;
+	make_flow_cross(&gd, &fd, 10);
+	FC_ASSERT_OK(fc_turb_create(fd, &o, NULL, &td));
+	FC_ASSERT_OK(fc_flow_read_state(fd, path));
+	FC_ASSERT_OK(fc_flow_solve(fd, &sd));
+	assert_int_equal(sd.iterations, 0);
+	double ypc, ypd;
+	double tauc = fc_turb_side_shear(tc, 1, 0, &ypc);
+	double taud = fc_turb_side_shear(td, 1, 0, &ypd);
+	assert_true(tauc > 0 && ypc > 0);
+	assert_memory_equal(&taud, &tauc, sizeof tauc);
+	assert_memory_equal(&ypd, &ypc, sizeof ypc);
+	fc_turb_destroy(&td);
+	fc_flow_destroy(&fd);
+	fc_grid_destroy(&gd);
 	fc_turb_destroy(&tb);
 	fc_flow_destroy(&fb);
 	fc_grid_destroy(&gb);
