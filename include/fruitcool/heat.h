@@ -76,6 +76,11 @@ typedef struct fc_heat_opts {
 	                        (0: 10); a solve warm-started from a nearby
 	                        field may sample more often. Not from the
 	                        case file. */
+	/** Convection scheme of heat and vapour (fc_flow_scheme), -1: the
+	 * flow's. FC_SCHEME_MUSCL by default: the bounded scheme that adds the
+	 * least numerical diffusion across a thermal layer thinner than the
+	 * cells (docs/heat.md). */
+	int scheme;
 	int sweeps;        /**< line sweeps per outer iteration, or per
 	                        application of the preconditioner */
 	int krylov;        /**< GMRES iterations at most per outer

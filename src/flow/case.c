@@ -69,7 +69,7 @@ static fc_status parse_bc(const char *key, const char *s, int a, int side,
 	return FC_OK;
 }
 
-static int scheme_parse(const char *s, fc_flow_scheme *out)
+int fc_flow_scheme_parse(const char *s, fc_flow_scheme *out)
 {
 	static const struct {
 		const char *name;
@@ -132,7 +132,7 @@ fc_status fc_flow_opts_from_params(const fc_params *p, fc_grid_opts *go,
 	o->init[0] = pf->init_u;
 	o->init[1] = pf->init_v;
 	o->init[2] = pf->init_w;
-	FC_CHECK(!scheme_parse(pf->scheme, &o->scheme), FC_ERR_ARG,
+	FC_CHECK(!fc_flow_scheme_parse(pf->scheme, &o->scheme), FC_ERR_ARG,
 	         "flow.scheme = '%s': use upwind, central, minmod, vanleer, "
 	         "muscl or limited-linear", pf->scheme);
 	if (!strcmp(pf->algorithm, "simplec"))

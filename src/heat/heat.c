@@ -25,6 +25,7 @@ void fc_heat_opts_default(fc_heat_opts *o)
 	o->max_iter = 2000;
 	o->tol = 1e-8;
 	o->qtol = 1e-5;
+	o->scheme = FC_SCHEME_MUSCL;
 	o->sweeps = 4;
 	o->krylov = 20;
 	o->krylov_rtol = 1e-3;
@@ -63,6 +64,16 @@ fc_status fc_heat_opts_from_params(const fc_params *p, fc_heat_opts *o)
 	o->max_iter = (int)p->heat.max_iter;
 	o->tol = p->heat.tol;
 	o->qtol = p->heat.flux_tol;
+	if (!strcmp(p->heat.scheme, "flow")) {
+		o->scheme = -1;
+	} else {
+		fc_flow_scheme sc;
+		if (fc_flow_scheme_parse(p->heat.scheme, &sc))
+			return FC_FAIL(FC_ERR_ARG, "heat.scheme = '%s': use flow, "
+			               "upwind, central, minmod, vanleer, muscl or "
+			               "limited-linear", p->heat.scheme);
+		o->scheme = (int)sc;
+	}
 	o->sweeps = (int)p->heat.sweeps;
 	o->krylov = (int)p->heat.krylov;
 	o->krylov_rtol = p->heat.krylov_rtol;
@@ -450,6 +461,8 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	                 (o->krylov == 0 ||
 	                  (o->krylov_rtol > 0 && o->krylov_rtol < 1)),
 	         FC_ERR_ARG, "heat: properties and counts must be positive");
+	FC_CHECK(o->scheme >= -1 && o->scheme <= (int)FC_SCHEME_LIMITED_LINEAR,
+	         FC_ERR_ARG, "heat: unknown convection scheme %d", o->scheme);
 	FC_CHECK(o->tri_t_wall || fabs(o->t_fruit - o->t_in) > 1e-9, FC_ERR_ARG,
 	         "heat: fruit and inlet temperatures are equal (%g degC): h "
 	         "is undefined", o->t_in);
@@ -592,7 +605,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	fc_flow_scalar_opts_default(&st);
 	st.gamma_field = gt;
 	st.sweeps = o->sweeps;
-	st.scheme = fo->scheme;
+	st.scheme = o->scheme < 0 ? fo->scheme : (fc_flow_scheme)o->scheme;
 	for (int a = 0; a < 3; a++)
 		for (int si = 0; si < 2; si++)
 			st.bc_value[a][si] = o->t_in;

@@ -448,10 +448,13 @@ fc_status fc_vv_flow_mms_full(fc_vv_report *r, const fc_vv_opts *o)
 		 * for r != 1 and reaches order 2 only slowly (1.75, then 1.84
 		 * in u): it is checked against 1.7 */
 		{"uniform_vanleer", 1.0, 100, FC_SCHEME_VANLEER, 1.7},
+		/* the heat's scheme (heat.scheme), through the same assembly */
+		{"uniform_muscl", 1.0, 100, FC_SCHEME_MUSCL, 1.8},
+		{"stretched_muscl", 3.0, 100, FC_SCHEME_MUSCL, 1.8},
 		{"uniform_limited", 1.0, 100, FC_SCHEME_LIMITED_LINEAR, 1.8},
 		{"stretched_limited", 3.0, 100, FC_SCHEME_LIMITED_LINEAR, 1.8}};
 	static const int ns[3] = {16, 32, 64};
-	return mms_sets(r, sets, 5, ns);
+	return mms_sets(r, sets, 7, ns);
 }
 
 /* ------------------------------------------------------------------ cavity */

@@ -800,17 +800,20 @@ static fc_status sphere_turbulent(fc_vv_report *r, const double dh[2],
 	return FC_OK;
 }
 
+/* D/h 16 and 36: from D/h 16 on the front's stagnation layer (about
+ * 0.016 D thick) lies within a third of a cell or more and Nu changes by
+ * 1 % between the grids (docs/validation.md); at D/h 12 it does not */
 fc_status fc_vv_ib_sphere_turbulent(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
-	const double dh[2] = {12, 24};
+	const double dh[2] = {16, 36};
 	return sphere_turbulent(r, dh, 0);
 }
 
 fc_status fc_vv_ib_sphere_transition(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
-	const double dh[2] = {12, 24};
+	const double dh[2] = {16, 36};
 	return sphere_turbulent(r, dh, 1);
 }
 

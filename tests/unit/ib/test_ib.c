@@ -8,6 +8,7 @@
 
 #include "fruitcool/heat.h"
 #include "fruitcool/ib.h"
+#include "fruitcool/params.h"
 
 static fc_grid *cube_grid(int n, double lo, double len)
 {
@@ -638,6 +639,27 @@ static void test_pressure_solves_graded(void **state)
 	fc_grid_destroy(&g);
 }
 
+/* heat.scheme: MUSCL by default, the flow's on request, any of the flow's
+ * names, and an error naming the key for anything else */
+static void test_heat_scheme_params(void **state)
+{
+	(void)state;
+	fc_params p;
+	fc_params_default(&p);
+	fc_heat_opts o;
+	FC_ASSERT_OK(fc_heat_opts_from_params(&p, &o));
+	assert_int_equal(o.scheme, FC_SCHEME_MUSCL);
+	FC_ASSERT_OK(fc_params_set(&p, "heat.scheme=flow"));
+	FC_ASSERT_OK(fc_heat_opts_from_params(&p, &o));
+	assert_int_equal(o.scheme, -1);
+	FC_ASSERT_OK(fc_params_set(&p, "heat.scheme=limited-linear"));
+	FC_ASSERT_OK(fc_heat_opts_from_params(&p, &o));
+	assert_int_equal(o.scheme, FC_SCHEME_LIMITED_LINEAR);
+	FC_ASSERT_OK(fc_params_set(&p, "heat.scheme=quick"));
+	FC_ASSERT_FAILS(fc_heat_opts_from_params(&p, &o), FC_ERR_ARG,
+	                "heat.scheme = 'quick'");
+}
+
 static void test_heat_unbalanced_flow(void **state)
 {
 	(void)state;
@@ -671,6 +693,11 @@ static void test_heat_unbalanced_flow(void **state)
 	ho.t_in = 0;
 	ho.t_fruit = 1;
 	ho.max_iter = 3000;
+	/* on this flow (a sink in every cell, then projected) the deferred
+	 * correction of heat.scheme's default, MUSCL, converges slowly: 3000
+	 * iterations leave the balance at 3e-3 (docs/heat.md); what is
+	 * checked here is the projection, under the limited-linear scheme */
+	ho.scheme = FC_SCHEME_LIMITED_LINEAR;
 	ho.project = 0; /* transport on the unbalanced flow as it is */
 	fc_heat_result *hr;
 	FC_ASSERT_OK(fc_heat_solve(f, ib, &ho, &hr));
@@ -726,6 +753,7 @@ int main(void)
 		cmocka_unit_test(test_heat_flat_wall),
 		cmocka_unit_test(test_heat_stop_estimate),
 		cmocka_unit_test(test_heat_krylov),
+		cmocka_unit_test(test_heat_scheme_params),
 		cmocka_unit_test(test_heat_unbalanced_flow),
 		cmocka_unit_test(test_pressure_solves_graded),
 	};
