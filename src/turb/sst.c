@@ -347,11 +347,6 @@ static void cell_velocity(fc_turb *t)
 	}
 }
 
-/* The state holds the cells alone; the next update's gradients and face
- * values read the ghosts, and the walls' shear of the next iteration
- * reads uc. Both as the last update of the run it resumes left them (to
- * the last bit but where that update clipped a cell next to a boundary:
- * its ghost kept the value before the clip). */
 /* The wall laws of every first cell, at the present cell velocity: the
  * friction velocity and wall shear of the cells next to box walls and the
  * friction velocity of the cells next to immersed bodies (which the heat
@@ -405,6 +400,14 @@ static void wall_laws(fc_turb *t)
 	}
 }
 
+/* The state holds the cells alone; the next update's gradients and face
+ * values read the ghosts, the walls' shear of the next iteration reads
+ * uc, and a heat solve the friction velocities of the wall laws. All as
+ * the last update of the run it resumes left them (to the last bit but
+ * where that update clipped a cell next to a boundary: its ghost kept the
+ * value before the clip; and, with the transition model, the blend of a
+ * box wall's shear, which that update took from the intermittency before
+ * its solve). */
 fc_status fc_turb_state_read(fc_turb *t)
 {
 	fc_flow_scalar_opts so;
