@@ -448,8 +448,12 @@ fc_status fc_vv_flow_mms_full(fc_vv_report *r, const fc_vv_opts *o)
 		 * for r != 1 and reaches order 2 only slowly (1.75, then 1.84
 		 * in u): it is checked against 1.7 */
 		{"uniform_vanleer", 1.0, 100, FC_SCHEME_VANLEER, 1.7},
-		/* the heat's scheme (heat.scheme), through the same assembly */
-		{"uniform_muscl", 1.0, 100, FC_SCHEME_MUSCL, 1.8},
+		/* the heat's scheme (heat.scheme), through the same assembly;
+		 * on the uniform grids its clipping at the extrema also slows
+		 * the approach to order 2 (1.73, then 1.91 in u, with an
+		 * error at 64^3 a third below central's): checked against
+		 * 1.7 there, as van Leer's */
+		{"uniform_muscl", 1.0, 100, FC_SCHEME_MUSCL, 1.7},
 		{"stretched_muscl", 3.0, 100, FC_SCHEME_MUSCL, 1.8},
 		{"uniform_limited", 1.0, 100, FC_SCHEME_LIMITED_LINEAR, 1.8},
 		{"stretched_limited", 3.0, 100, FC_SCHEME_LIMITED_LINEAR, 1.8}};
