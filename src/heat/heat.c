@@ -674,7 +674,10 @@ again:
 		 * it, and leaves the converged solution as it is */
 		if ((it + 1) % 50 == 0) {
 			double rn = fmax(rt, rv);
-			if (rn >= o->tol && rn > 0.9 * r_stall && st.relax > 0.55) {
+			/* ... or below it, where the fruit's flows do not settle
+			 * (the cycle then shows in them) */
+			int open = rn >= o->tol || dq >= o->qtol;
+			if (open && rn > 0.9 * r_stall && st.relax > 0.55) {
 				st.relax = sv.relax = st.relax - 0.15;
 				fc_log(FC_LOG_DEBUG, "heat: the residual %.3e stalled "
 				       "(%.3e 50 iterations before): relaxation %.2f",
