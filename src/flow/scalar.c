@@ -13,8 +13,8 @@ void fc_flow_scalar_opts_default(fc_flow_scalar_opts *o)
 }
 
 /* Ghosts of a scalar from its boundary conditions. */
-static fc_status fill_scalar(fc_flow *f, const fc_flow_scalar_opts *o,
-                             double *phi)
+fc_status fc_flow_scalar_fill(fc_flow *f, const fc_flow_scalar_opts *o,
+                              double *phi)
 {
 	const fc_grid *g = f->g;
 	const long st[3] = {1, g->sx, (long)g->sx * g->sy};
@@ -52,12 +52,6 @@ static fc_status fill_scalar(fc_flow *f, const fc_flow_scalar_opts *o,
 	return FC_OK;
 }
 
-fc_status fc_flow_scalar_fill(fc_flow *f, const fc_flow_scalar_opts *o,
-                              double *phi)
-{
-	return fill_scalar(f, o, phi);
-}
-
 fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
                                double *phi, double *residual)
 {
@@ -69,7 +63,7 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 	FC_CHECK(o->relax > 0 && o->relax <= 1 && o->sweeps >= 1, FC_ERR_ARG,
 	         "flow: scalar: relax in (0, 1] and sweeps >= 1");
 	int lo[3] = {0, 0, 0}, hi[3] = {g->n[0], g->n[1], g->n[2]};
-	FC_TRY(fill_scalar(f, o, phi));
+	FC_TRY(fc_flow_scalar_fill(f, o, phi));
 	fc_flow_assemble_transport(f, &f->geo[3], phi, o->gamma_field,
 	                           o->gamma, o->scheme, lo, hi, NULL);
 	fc_flow_fold_scalar(f, o, phi, lo, hi);
@@ -161,7 +155,7 @@ fc_status fc_flow_scalar_solve(fc_flow *f, const fc_flow_scalar_opts *o,
 		FC_TRY(fc_flow_line_sweeps(f, FC_LOC_CELL, phi, lo, hi,
 		                           o->sweeps));
 	}
-	FC_TRY(fill_scalar(f, o, phi));
+	FC_TRY(fc_flow_scalar_fill(f, o, phi));
 	if (residual)
 		*residual = res;
 	return FC_OK;

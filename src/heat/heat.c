@@ -747,8 +747,8 @@ again:
 	air_range(g, ib, r->T, &tmin, &tmax, at);
 	/* out of bounds after a solve that its cap stopped: the heat's own
 	 * iterate (heat.max_iter too small), not the flow; no second solve */
-	const int capped = it >= o->max_iter &&
-	                   (rt >= o->tol || rv >= o->tol || dq >= o->qtol);
+	const int unconverged = rt >= o->tol || rv >= o->tol || dq >= o->qtol;
+	const int capped = it >= o->max_iter && unconverged;
 	if (!(tmin >= lo - 0.05 * span && tmax <= hi + 0.05 * span) &&
 	    !st.bounded && !capped) {
 		FC_WARN("heat: the solution left [%g, %g] degC (%.3g .. %.3g) on "
@@ -762,19 +762,21 @@ again:
 		FC_WARN("heat: the air temperature overshoots [%g, %g] degC "
 		        "(%.3g .. %.3g; the highest at x, y, z = %.4g, %.4g, %.4g m)",
 		        lo, hi, tmin, tmax, at[0], at[1], at[2]);
-	FC_CHECK_GOTO(s, capped || (tmin >= lo - span && tmax <= hi + span),
-	              FC_ERR_DIVERGED, fail,
-	              "heat: the air temperature left [%g, %g] degC (%.3g .. "
-	              "%.3g): the flow under it is not converged enough (raise "
-	              "flow.max_iter)",
-	              lo, hi, tmin, tmax);
-	FC_CHECK_GOTO(s, tmin >= lo - span && tmax <= hi + span, FC_ERR_DIVERGED,
-	              fail,
-	              "heat: the air temperature left [%g, %g] degC (%.3g .. "
-	              "%.3g) when heat.max_iter = %d stopped the solve "
-	              "unconverged (residuals %.2e, %.2e): raise heat.max_iter",
-	              lo, hi, tmin, tmax, o->max_iter, rt, rv);
-	if (!o->quiet && (rt >= o->tol || rv >= o->tol || dq >= o->qtol))
+	if (!(tmin >= lo - span && tmax <= hi + span)) {
+		s = capped ? FC_FAIL(FC_ERR_DIVERGED, "heat: the air temperature "
+		                     "left [%g, %g] degC (%.3g .. %.3g) when "
+		                     "heat.max_iter = %d stopped the solve "
+		                     "unconverged (residuals %.2e, %.2e): raise "
+		                     "heat.max_iter",
+		                     lo, hi, tmin, tmax, o->max_iter, rt, rv) :
+		             FC_FAIL(FC_ERR_DIVERGED, "heat: the air temperature "
+		                     "left [%g, %g] degC (%.3g .. %.3g): the flow "
+		                     "under it is not converged enough (raise "
+		                     "flow.max_iter)",
+		                     lo, hi, tmin, tmax);
+		goto fail;
+	}
+	if (!o->quiet && unconverged)
 		FC_WARN("heat: not converged in %d iterations (residuals %.2e, "
 		        "%.2e, estimated remaining change of the heat and vapour "
 		        "flows "
