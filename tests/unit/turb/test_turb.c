@@ -117,8 +117,6 @@ static void test_opts(void **state)
 	                sqrt(0.015) / (pow(0.09, 0.25) * 0.01), 1e-14, 0);
 }
 
-/* A small channel: wall at y-low, symmetry at y-high, inlet/outlet at
- * speed U. */
 /* The grid and flow of the tests: n cells over len, air entering at U
  * along x at x = 0 and leaving at its end, a wall at y = 0, symmetry on
  * the other sides; `fo` for the caller's changes before the flow is
@@ -146,6 +144,8 @@ static void channel_opts(fc_grid **g, const int n[3], const double len[3],
 	fo->init[0] = U;
 }
 
+/* A small channel: wall at y-low, symmetry at y-high, inlet/outlet at
+ * speed U. */
 static void make_flow_u(fc_grid **g, fc_flow **f, double U)
 {
 	fc_flow_opts fo;
