@@ -308,6 +308,9 @@ FC_API void fc_file_abort(fc_file *f);
 
 /** Create a directory and its parents (like mkdir -p). */
 FC_API fc_status fc_mkdir_p(const char *path);
+/** Remove `path` and, for a folder, everything in it (like rm -rf;
+ * links are removed, not followed). A missing path is not an error. */
+FC_API fc_status fc_remove_tree(const char *path);
 /** Non-zero if `path` exists. */
 FC_API int fc_path_exists(const char *path);
 /** Find a file of fruitcool's data (models/, reference/) under

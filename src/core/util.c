@@ -1,6 +1,7 @@
 /* Time, interrupts, hashing, files and small number helpers. */
 #include "fruitcool/core.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -145,6 +146,39 @@ fc_status fc_mkdir_p(const char *path)
 	struct stat st;
 	FC_CHECK(stat(path, &st) == 0 && S_ISDIR(st.st_mode), FC_ERR_IO,
 	         "%s: not a directory", path);
+	return FC_OK;
+}
+
+fc_status fc_remove_tree(const char *path)
+{
+	struct stat st;
+	if (lstat(path, &st) != 0)
+		return errno == ENOENT ? FC_OK :
+		       FC_FAIL(FC_ERR_IO, "%s: %s", path, strerror(errno));
+	/* a link is removed, never followed */
+	if (S_ISDIR(st.st_mode)) {
+		DIR *d = opendir(path);
+		if (!d)
+			return FC_FAIL(FC_ERR_IO, "%s: cannot open folder: %s", path,
+			               strerror(errno));
+		fc_status s = FC_OK;
+		struct dirent *e;
+		while (s == FC_OK && (e = readdir(d)) != NULL) {
+			if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+				continue;
+			char sub[4096];
+			s = fc_path_join(sub, sizeof sub, path, e->d_name);
+			if (s == FC_OK)
+				s = fc_remove_tree(sub);
+		}
+		closedir(d);
+		FC_TRY(s);
+		FC_CHECK(rmdir(path) == 0, FC_ERR_IO, "%s: cannot remove folder: %s",
+		         path, strerror(errno));
+		return FC_OK;
+	}
+	FC_CHECK(unlink(path) == 0, FC_ERR_IO, "%s: cannot remove: %s", path,
+	         strerror(errno));
 	return FC_OK;
 }
 

@@ -91,15 +91,18 @@ fc_status fc_vv_run(const fc_vv_case *c, const fc_vv_opts *o, FILE *out,
 	FC_TRY(fc_mkdir_p(r.workdir));
 	fc_vv_opts dflt = {0};
 	fc_status s = c->fn(&r, o ? o : &dflt);
-	if (!(o && o->workdir && o->workdir[0])) {
-		/* the temporary folder goes when the case left nothing in it
-		 * (rmdir refuses a folder that is not empty) */
+	if (!(o && o->workdir && o->workdir[0]) && s == FC_OK) {
+		/* the temporary folder and what the case wrote in it go
+		 * (--workdir keeps a case's files; a case that stopped on an
+		 * error keeps them beside its message) */
 		char parent[sizeof r.workdir];
 		snprintf(parent, sizeof parent, "%s", r.workdir);
 		char *sl = strrchr(parent, '/');
-		if (rmdir(r.workdir) == 0 && sl) {
+		if (sl)
 			*sl = 0;
-			(void)rmdir(parent);
+		if (fc_remove_tree(sl ? parent : r.workdir) != FC_OK) {
+			fc_log(FC_LOG_WARN, "validate: %s", fc_error_message());
+			fc_error_clear();
 		}
 	}
 	if (s != FC_OK) {

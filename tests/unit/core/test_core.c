@@ -128,6 +128,18 @@ static void test_files(void **state)
 	snprintf(sub, sizeof sub, "%s/a/b/c", dir);
 	FC_ASSERT_OK(fc_mkdir_p(sub));
 	assert_true(fc_path_exists(sub));
+	/* a tree goes whole; a link in it goes without what it points to */
+	char leaf[700], link[700], top[600];
+	snprintf(leaf, sizeof leaf, "%s/file.txt", sub);
+	FC_ASSERT_OK(fc_file_open(&f, leaf, 0));
+	FC_ASSERT_OK(fc_file_commit(&f));
+	snprintf(link, sizeof link, "%s/a/b/to-out", dir);
+	assert_int_equal(symlink(path, link), 0);
+	snprintf(top, sizeof top, "%s/a", dir);
+	FC_ASSERT_OK(fc_remove_tree(top));
+	assert_false(fc_path_exists(top));
+	assert_true(fc_path_exists(path));
+	FC_ASSERT_OK(fc_remove_tree(top)); /* already gone */
 	FC_ASSERT_FAILS(fc_file_read_all("/nonexistent/x", &data, NULL),
 	                FC_ERR_IO, "/nonexistent/x");
 	FC_ASSERT_FAILS(fc_file_open(&f, "/nonexistent/dir/x", 0), FC_ERR_IO,
