@@ -738,6 +738,46 @@ static uint64_t flow_stop_controls(fc_params_flow *fl)
 	return h;
 }
 
+/* The iteration controls: how the flow is iterated, not the flow it
+ * converges to (the steady equations' fixed point does not hold the
+ * relaxation factors, the pseudo-time step, the deferred correction's
+ * relaxation, the sweeps or the pressure solve's settings). Those that
+ * differ from their defaults are hashed into `hs` (the run's .stop
+ * stamp) and set back to their defaults in *p, so that switching one on
+ * for a stalled run goes on from the run's state, and folders written
+ * with the defaults keep their stamps. */
+static uint64_t flow_iteration_controls(fc_params *p, uint64_t hs)
+{
+	static const char *const keys[][2] = {
+		{"flow", "algorithm"},       {"flow", "relax_u"},
+		{"flow", "relax_p"},         {"flow", "cfl"},
+		{"flow", "dc_relax"},        {"flow", "momentum_sweeps"},
+		{"flow", "adi"},             {"flow", "pressure_solver"},
+		{"flow", "pressure_rtol"},   {"flow", "pressure_maxit"},
+		{"flow", "pressure_setup_every"},
+		{"turb", "relax_k"},         {"turb", "relax_omega"},
+		{"turb", "relax_mut"},       {"turb", "sweeps"},
+	};
+	fc_params d;
+	fc_params_default(&d);
+	for (size_t q = 0; q < sizeof keys / sizeof keys[0]; q++) {
+		const fc_param_info *in = fc_params_find(keys[q][0], keys[q][1]);
+		if (!in)
+			continue;
+		char v[512], v0[512];
+		fc_params_format(p, in, v, sizeof v);
+		fc_params_format(&d, in, v0, sizeof v0);
+		if (!strcmp(v, v0))
+			continue;
+		hs = fc_hash_str(fc_hash_str(fc_hash_str(hs, in->section), in->key), v);
+		/* the table's own default, valid by construction */
+		if (fc_params_set_value(p, in->section, in->key, in->def, "",
+		                        0) != FC_OK)
+			fc_error_clear();
+	}
+	return hs;
+}
+
 /* Run (or resume, or skip) one CFD run. */
 static fc_status cfd_run(const fc_params *p0, const char *out,
                          const char *scene_path, uint64_t h_in,
@@ -785,6 +825,7 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 		hs = fc_hash_bytes(hs, &p.flow.sfd_gain, sizeof p.flow.sfd_gain);
 		hs = fc_hash_bytes(hs, &p.flow.sfd_width, sizeof p.flow.sfd_width);
 	}
+	hs = flow_iteration_controls(&pq, hs);
 	pq.flow.write_every = pq.flow.restart_every = 0;
 	pq.flow.memory_limit = 0;
 	uint64_t hf = fc_params_hash_skip(&pq, "study,grid,flow,turb,ib",

@@ -159,6 +159,19 @@ grep -q "the state has no field .*sfd_u, sfd_v, sfd_w" sfderr.txt ||
 	{ cat sfderr.txt; fail "no word that the filter starts at the stored velocity"; }
 grep -q "^iterations	470" kill/cfd/fruit-2/metrics.tsv || fail "the damped run did not reach its cap"
 
+# 4e. so do the other iteration controls (the pseudo-time step, the
+# relaxation of the deferred correction, relaxation factors): switched on
+# for a stored run, they go on from its state; a run folder written with
+# their defaults keeps its stamps
+"$bin" run tiny.ini --out kill --set flow.max_iter=480 --set flow.tol=1e-12 \
+	--set flow.monitor_tol=1e-14 --set study.geometries=fruit \
+	--set flow.sfd_gain=0.2 --set flow.cfl=10 --set flow.dc_relax=0.5 \
+	--set flow.relax_u=0.8 > cfl.txt 2> cflerr.txt ||
+	{ cat cflerr.txt; fail "flow.cfl on a stored run"; }
+grep -q "fruit-2: resuming at iteration 470" cflerr.txt ||
+	{ cat cflerr.txt; fail "switching on flow.cfl and flow.dc_relax did not resume the stored flow"; }
+grep -q "^iterations	480" kill/cfd/fruit-2/metrics.tsv || fail "the run under flow.cfl did not reach its cap"
+
 # 5. bad input
 expect_fail() {
 	msg=$1; shift
