@@ -134,6 +134,7 @@ static void test_files(void **state)
 	FC_ASSERT_OK(fc_file_open(&f, leaf, 0));
 	FC_ASSERT_OK(fc_file_commit(&f));
 	snprintf(link, sizeof link, "%s/a/b/to-out", dir);
+	(void)unlink(link); /* left by an interrupted earlier run */
 	assert_int_equal(symlink(path, link), 0);
 	snprintf(top, sizeof top, "%s/a", dir);
 	FC_ASSERT_OK(fc_remove_tree(top));
