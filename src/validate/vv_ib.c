@@ -712,12 +712,17 @@ static const char *convergence_kind(double ratio)
 fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
-	const double dh[3] = {12, 18, 27}; /* refinement ratio 1.5 */
+	/* refinement ratio 1.5, members 2-4 of the family whose first grid
+	 * is D/h 12 with growth 1.12: under the heat's MUSCL, Nu from D/h 12
+	 * to 18 changes by less than the position scatter while the next
+	 * change is larger, which the three-grid procedure reads as
+	 * divergence (docs/validation.md) */
+	const double dh0 = 12, dh[3] = {18, 27, 40.5};
 	double cd[3], nu[3];
 	for (int q = 0; q < 3; q++) {
 		fc_vv_sphere c;
 		fc_vv_sphere_defaults(&c, 100, dh[q]);
-		c.growth = pow(c.growth, dh[0] / dh[q]);
+		c.growth = pow(c.growth, dh0 / dh[q]);
 		FC_TRY(fc_vv_sphere_run(&c));
 		cd[q] = c.cd;
 		nu[q] = c.nu;
