@@ -51,11 +51,15 @@ foreach(line IN LISTS _cases)
   set(speed ${CMAKE_MATCH_2})
   add_test(NAME validate/${name} COMMAND fruitcool validate ${name})
   set(labels "validate")
+  set(timeout 1800)
   if(NOT speed STREQUAL "quick")
     list(APPEND labels slow)
+    # the longest (sphere-conjugate-full, sphere-grids) take 15-25
+    # minutes alone on two cores, longer beside another case
+    set(timeout 3600)
   endif()
   set_tests_properties(validate/${name} PROPERTIES LABELS "${labels}"
-    ENVIRONMENT "OMP_NUM_THREADS=2;OPENBLAS_NUM_THREADS=1" TIMEOUT 1800)
+    ENVIRONMENT "OMP_NUM_THREADS=2;OPENBLAS_NUM_THREADS=1" TIMEOUT ${timeout})
 endforeach()
 
 # Regression runs of the CLI (shell scripts under tests/regression).
