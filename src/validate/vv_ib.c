@@ -713,10 +713,10 @@ fc_status fc_vv_ib_sphere_grids(fc_vv_report *r, const fc_vv_opts *o)
 {
 	(void)o;
 	/* refinement ratio 1.5, members 2-4 of the family whose first grid
-	 * is D/h 12 with growth 1.12: under the heat's MUSCL, Nu from D/h 12
-	 * to 18 changes by less than the position scatter while the next
-	 * change is larger, which the three-grid procedure reads as
-	 * divergence (docs/validation.md) */
+	 * is D/h 12 with growth 1.12: under the heat's MUSCL the changes of
+	 * Nu over D/h 12, 18, 27, 40.5 are 0.47, 1.21 and 0.51 %, of the
+	 * order of the position scatter; the first three grids read them as
+	 * divergence, the last three as convergence (docs/validation.md) */
 	const double dh0 = 12, dh[3] = {18, 27, 40.5};
 	double cd[3], nu[3];
 	for (int q = 0; q < 3; q++) {
