@@ -418,6 +418,10 @@ FC_API double fc_flow_side_pressure(fc_flow *f, int axis, int side);
 
 /** Net volume flow out through a box side [m^3/s] (collective). */
 FC_API double fc_flow_side_flux(fc_flow *f, int axis, int side);
+/** The inward part of that flux [m^3/s]: the air entering through the
+ * faces of the side where it flows in (>= 0; at an outlet, the backflow
+ * that the outlet's zero-gradient condition lets in). Collective. */
+FC_API double fc_flow_side_inflow(fc_flow *f, int axis, int side);
 
 /**
  * Interpolate the velocity component `c` (or pressure, c = 3) at a point

@@ -164,6 +164,10 @@ typedef struct fc_study_cfd {
 	/* cooling.air = conjugate: (heat carried off by the air - heat lost
 	 * by the fruit) / heat lost, over the cooling */
 	double cool_air_balance;
+	/* air entering through the outlet over the net flow through it, the
+	 * backflow of jets or a wake that reaches the outlet (NAN: not
+	 * measured, a run stored before the figure) [-] */
+	double outlet_backflow;
 } fc_study_cfd;
 
 /** A study: its runs and where they are. */

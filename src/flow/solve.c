@@ -546,10 +546,12 @@ double fc_flow_side_pressure(fc_flow *f, int a, int s)
 	return v[1] > 0 ? v[0] / v[1] : 0.0;
 }
 
-double fc_flow_side_flux(fc_flow *f, int a, int s)
+/* The net outward volume flux through side (a, s) and the inward part
+ * of it, v[0] and v[1] (collective). */
+static void side_fluxes(fc_flow *f, int a, int s, double v[2])
 {
 	const fc_grid *g = f->g;
-	double v = 0;
+	v[0] = v[1] = 0;
 	if (g->phys[a][s]) {
 		int ta = a == 0 ? 1 : 0, tb = a == 2 ? 1 : 2;
 		int fb = s == 0 ? 0 : g->n[a];
@@ -561,11 +563,27 @@ double fc_flow_side_flux(fc_flow *f, int a, int s)
 				id[tb] = q;
 				long P = (long)FC_IDX_RAW(g, id[0], id[1], id[2]);
 				double A = g->dx[ta][r] * g->dx[tb][q];
-				v += (s == 0 ? -1 : 1) * f->u[a][P] * A;
+				double out = (s == 0 ? -1 : 1) * f->u[a][P] * A;
+				v[0] += out;
+				if (out < 0)
+					v[1] -= out;
 			}
 	}
-	fc_grid_sum(g, &v, 1);
-	return v;
+	fc_grid_sum(g, v, 2);
+}
+
+double fc_flow_side_flux(fc_flow *f, int a, int s)
+{
+	double v[2];
+	side_fluxes(f, a, s, v);
+	return v[0];
+}
+
+double fc_flow_side_inflow(fc_flow *f, int a, int s)
+{
+	double v[2];
+	side_fluxes(f, a, s, v);
+	return v[1];
 }
 
 double fc_flow_probe(fc_flow *f, int c, const double x[3])

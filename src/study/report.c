@@ -511,7 +511,8 @@ static fc_status write_results_csv(const fc_params *p, const fc_study *s,
 	        "heat_W,moisture_loss_kg_s,hm_avg_m_s,heat_balance,"
 	        "vapour_balance,inlet_velocity_m_s,fruit_mass_kg,fruit_count,"
 	        "grid_level,cell_m,cells,iterations,converged,res_max,"
-	        "monitor_change,h_checks,h_change,h_fruit_change,wall_s\n");
+	        "monitor_change,h_checks,h_change,h_fruit_change,wall_s,"
+	        "outlet_backflow\n");
 	for (int q = 0; q < s->nrun; q++) {
 		const fc_study_cfd *r = &s->run[q];
 		if (!r->done)
@@ -520,7 +521,7 @@ static fc_status write_results_csv(const fc_params *p, const fc_study *s,
 		        "%g,%s,%.6g,%.6g,%.6g,%.4g,%.6g,%.6g,%.6g,%.4g,%.6g,%.4g,"
 		        "%.6g,%.6g,%.6g,"
 		        "%.3g,%.3g,%.6g,%.6g,%.0f,%d,%.6g,%.0f,%.0f,%s,%.3g,%.3g,"
-		        "%.0f,%.3g,%.3g,%.1f\n",
+		        "%.0f,%.3g,%.3g,%.1f,%.3g\n",
 		        r->rate, fc_study_label(p, r->geometry), r->dp_box, r->dp_fruit,
 		        r->h_avg, r->h_cv, r->h_min, r->h_max, r->h_limit,
 		        r->air_effectiveness, r->h_lm, r->bypass, r->q_fruit,
@@ -528,7 +529,7 @@ static fc_status write_results_csv(const fc_params *p, const fc_study *s,
 		        r->u_in, r->mass, r->nfruit, r->level, r->cell, r->cells,
 		        r->iterations, r->converged > 0 ? "yes" : "no", r->res_max,
 		        r->mon_change, r->h_checks, r->h_change, r->h_fruit_change,
-		        r->wall_s);
+		        r->wall_s, r->outlet_backflow);
 	}
 	return fc_file_commit(&f);
 }
@@ -709,25 +710,31 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 	                                    "relative change of the mean h and "
 	                                    "the largest of one fruit's h "
 	                                    "between the last two h checks, "
-	                                    "`study.h_monitor` "
-	                                    "(`docs/study.md`)."),
+	                                    "`study.h_monitor`; 'outlet "
+	                                    "backflow' the air that enters "
+	                                    "through the outlet over the net "
+	                                    "flow through it, large where the "
+	                                    "jets leaving the package reach "
+	                                    "the outlet (`study.downstream`, "
+	                                    "`docs/study.md`)."),
 	            done);
 	{
-		const char *head[12] = {"rate", "geometry", "h CV (per fruit)",
+		const char *head[13] = {"rate", "geometry", "h CV (per fruit)",
 		                        "h min..max",
 		                        "air heated ε (h limit; h log-mean)",
-		                        "bypass", "moisture g/h",
+		                        "bypass", "outlet backflow",
+		                        "moisture g/h",
 		                        "heat balance", "iterations",
 		                        "residual / monitor change",
 		                        "h change: mean / largest fruit", "wall s"};
-		const char **cells = fc_calloc((size_t)(12 * s->nrun), sizeof *cells);
+		const char **cells = fc_calloc((size_t)(13 * s->nrun), sizeof *cells);
 		FC_CHECK_GOTO(st, cells, FC_ERR_NOMEM, done, "out of memory");
 		int nrow = 0;
 		for (int q = 0; q < s->nrun; q++) {
 			const fc_study_cfd *r = &s->run[q];
 			if (!r->done)
 				continue;
-			const char **c = cells + 12 * nrow++;
+			const char **c = cells + 13 * nrow++;
 			c[0] = pool_add(&pool, "%g%s", r->rate,
 			                r->level ? (r->level == 1 ? " (grid 1)"
 			                                          : " (grid 2)")
@@ -738,18 +745,22 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 			c[4] = pool_add(&pool, "%.1f %% (%.3g; %.3g)",
 			                100 * r->air_effectiveness, r->h_limit, r->h_lm);
 			c[5] = pool_add(&pool, "%.1f %%", 100 * r->bypass);
-			c[6] = pool_add(&pool, "%.3g", r->vapour * 3.6e6);
-			c[7] = pool_add(&pool, "%.2g", r->balance_heat);
-			c[8] = pool_add(&pool, "%.0f%s", r->iterations,
+			c[6] = isfinite(r->outlet_backflow) ?
+			               pool_add(&pool, "%.0f %%",
+			                        100 * r->outlet_backflow) :
+			               pool_add(&pool, "–");
+			c[7] = pool_add(&pool, "%.3g", r->vapour * 3.6e6);
+			c[8] = pool_add(&pool, "%.2g", r->balance_heat);
+			c[9] = pool_add(&pool, "%.0f%s", r->iterations,
 			                r->converged > 0 ? "" : " (not converged)");
-			c[9] = pool_add(&pool, "%.1e / %.1e", r->res_max, r->mon_change);
-			c[10] = r->h_checks >= 2 ?
+			c[10] = pool_add(&pool, "%.1e / %.1e", r->res_max, r->mon_change);
+			c[11] = r->h_checks >= 2 ?
 			                pool_add(&pool, "%.1e / %.1e", r->h_change,
 			                         r->h_fruit_change) :
 			                pool_add(&pool, "–");
-			c[11] = pool_add(&pool, "%.0f", r->wall_s);
+			c[12] = pool_add(&pool, "%.0f", r->wall_s);
 		}
-		st = fc_report_table(rep, 12, nrow, head, cells);
+		st = fc_report_table(rep, 13, nrow, head, cells);
 		fc_free(cells);
 		FC_TRY_GOTO(st, st, done);
 	}

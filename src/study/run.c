@@ -31,7 +31,7 @@
 	X(us_per_cell_iter) X(cool_t78_max) X(cool_t78_mean) X(cool_t78_cv)    \
 	X(cool_t78_spread) X(cool_thalf_mean) X(cool_moisture)                 \
 	X(cool_balance) X(cool_air_balance) X(h_checks) X(h_change)             \
-	X(h_fruit_change)
+	X(h_fruit_change) X(outlet_backflow)
 
 static fc_status write_metrics(const fc_study_cfd *r, uint64_t h,
                                const char *path)
@@ -58,6 +58,7 @@ fc_status fc_study_read_metrics(fc_study_cfd *r, const char *path)
 	/* absent from the metrics of a run without the h monitor */
 	r->h_checks = 0;
 	r->h_change = r->h_fruit_change = NAN;
+	r->outlet_backflow = NAN; /* absent from runs stored before it */
 	while (fgets(line, sizeof line, fp)) {
 		ln++;
 		if (line[0] == '#' || line[0] == '\n')
@@ -1136,6 +1137,11 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	}
 	r->dp_box = mon_dp_box(&c, f);
 	r->dp_fruit = mon_dp_fruit(&c, f);
+	{
+		double net = fc_flow_side_flux(f, 0, 1);
+		double in = fc_flow_side_inflow(f, 0, 1);
+		r->outlet_backflow = net > 0 ? in / net : (double)NAN;
+	}
 	FC_TRY_GOTO(st,
 	            fc_study_bypass(f, sc, 0.5 * (pkg->lo.x + pkg->hi.x),
 	                            p.study.bypass_distance, &r->bypass),

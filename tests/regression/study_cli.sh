@@ -51,6 +51,13 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
 	{ if ($c["h_checks"] != 7 || !($c["h_change"] >= 0) ||
 	      !($c["h_fruit_change"] >= 0)) exit 1 }' run/results.csv ||
 	fail "results.csv: h_checks 7 and the h changes expected"
+# the outlet's backflow: a number >= 0 in each row, in the metrics too
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+	{ b = $c["outlet_backflow"]; if (b !~ /^[0-9.eE+-]+$/ || !(b + 0 >= 0)) exit 1 }' \
+	run/results.csv || fail "results.csv: outlet_backflow missing or not a number >= 0"
+grep -q "^outlet_backflow	[0-9]" run/cfd/fruit-2/metrics.tsv ||
+	fail "metrics.tsv: no outlet_backflow"
+grep -q "outlet backflow" run/report.md || fail "report.md: no outlet backflow column"
 grep -q "Table 1" run/report.md || fail "report.md: no Table 1"
 grep -q "141.2" run/report.md || fail "report.md: the seed's values are missing"
 grep -q "<table" run/report.html || fail "report.html: no table"
