@@ -420,8 +420,11 @@ FC_API double fc_flow_side_pressure(fc_flow *f, int axis, int side);
 FC_API double fc_flow_side_flux(fc_flow *f, int axis, int side);
 /** The inward part of that flux [m^3/s]: the air entering through the
  * faces of the side where it flows in (>= 0; at an outlet, the backflow
- * that the outlet's zero-gradient condition lets in). Collective. */
-FC_API double fc_flow_side_inflow(fc_flow *f, int axis, int side);
+ * that the outlet's zero-gradient condition lets in); `*net` (if not
+ * NULL) takes the net flux of fc_flow_side_flux() from the same pass.
+ * Collective. */
+FC_API double fc_flow_side_inflow(fc_flow *f, int axis, int side,
+                                  double *net);
 
 /**
  * Interpolate the velocity component `c` (or pressure, c = 3) at a point

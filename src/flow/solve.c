@@ -579,10 +579,12 @@ double fc_flow_side_flux(fc_flow *f, int a, int s)
 	return v[0];
 }
 
-double fc_flow_side_inflow(fc_flow *f, int a, int s)
+double fc_flow_side_inflow(fc_flow *f, int a, int s, double *net)
 {
 	double v[2];
 	side_fluxes(f, a, s, v);
+	if (net)
+		*net = v[0];
 	return v[1];
 }
 

@@ -599,10 +599,11 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 	                                    "transfer, beside the seed paper"),
 	            done);
 	{
-		const char *head[11] = {"rate l/(kg s)", "geometry", "Δp box Pa",
+		const char *head[] = {"rate l/(kg s)", "geometry", "Δp box Pa",
 		                        "seed", "diff %", "Δp fruit Pa", "seed",
 		                        "diff %", "h W/(m² K)", "seed", "diff %"};
-		const char **cells = fc_calloc((size_t)(11 * s->nrun), sizeof *cells);
+		enum { nc = sizeof head / sizeof head[0] };
+		const char **cells = fc_calloc((size_t)(nc * s->nrun), sizeof *cells);
 		FC_CHECK_GOTO(st, cells, FC_ERR_NOMEM, done, "out of memory");
 		int nrow = 0;
 		for (int q = 0; q < s->nrun; q++) {
@@ -611,7 +612,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 				continue;
 			const char *lab = fc_study_label(p, r->geometry);
 			const ref_row *rr = find_ref(ref, nref, r->rate, lab);
-			const char **c = cells + 11 * nrow++;
+			const char **c = cells + nc * nrow++;
 			c[0] = pool_add(&pool, "%g", r->rate);
 			c[1] = lab;
 			c[2] = pool_add(&pool, "%.4g", r->dp_box);
@@ -629,7 +630,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 				c[3] = c[4] = c[6] = c[7] = c[9] = c[10] = "–";
 			}
 		}
-		st = fc_report_table(rep, 11, nrow, head, cells);
+		st = fc_report_table(rep, nc, nrow, head, cells);
 		fc_free(cells);
 		FC_TRY_GOTO(st, st, done);
 	}
@@ -719,7 +720,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 	                                    "`docs/study.md`)."),
 	            done);
 	{
-		const char *head[13] = {"rate", "geometry", "h CV (per fruit)",
+		const char *head[] = {"rate", "geometry", "h CV (per fruit)",
 		                        "h min..max",
 		                        "air heated ε (h limit; h log-mean)",
 		                        "bypass", "outlet backflow",
@@ -727,14 +728,15 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 		                        "heat balance", "iterations",
 		                        "residual / monitor change",
 		                        "h change: mean / largest fruit", "wall s"};
-		const char **cells = fc_calloc((size_t)(13 * s->nrun), sizeof *cells);
+		enum { nc = sizeof head / sizeof head[0] };
+		const char **cells = fc_calloc((size_t)(nc * s->nrun), sizeof *cells);
 		FC_CHECK_GOTO(st, cells, FC_ERR_NOMEM, done, "out of memory");
 		int nrow = 0;
 		for (int q = 0; q < s->nrun; q++) {
 			const fc_study_cfd *r = &s->run[q];
 			if (!r->done)
 				continue;
-			const char **c = cells + 13 * nrow++;
+			const char **c = cells + nc * nrow++;
 			c[0] = pool_add(&pool, "%g%s", r->rate,
 			                r->level ? (r->level == 1 ? " (grid 1)"
 			                                          : " (grid 2)")
@@ -760,7 +762,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 			                pool_add(&pool, "–");
 			c[12] = pool_add(&pool, "%.0f", r->wall_s);
 		}
-		st = fc_report_table(rep, 13, nrow, head, cells);
+		st = fc_report_table(rep, nc, nrow, head, cells);
 		fc_free(cells);
 		FC_TRY_GOTO(st, st, done);
 	}
@@ -859,10 +861,12 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 		                           "2008) of the finest value.",
 		                           p->study.grid_rate, p->study.grid_ratio),
 		            done);
-		const char *head[9] = {"geometry", "quantity", "fine", "medium",
+		const char *head[] = {"geometry", "quantity", "fine", "medium",
 		                       "coarse", "order", "extrapolated",
 		                       "error %", "GCI %"};
-		const char **cells = fc_calloc(9 * 6, sizeof *cells);
+		enum { nc = sizeof head / sizeof head[0] };
+		/* two geometries, three quantities each */
+		const char **cells = fc_calloc(nc * 6, sizeof *cells);
 		FC_CHECK_GOTO(st, cells, FC_ERR_NOMEM, done, "out of memory");
 		int nrow = 0;
 		const char *geo[2] = {"fruit", "spheres"};
@@ -883,7 +887,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 					                 : rl[l]->h_avg;
 				fc_richardson rc;
 				fc_study_richardson(fv, p->study.grid_ratio, &rc);
-				const char **c = cells + 9 * nrow++;
+				const char **c = cells + nc * nrow++;
 				c[0] = fc_study_label(p, geo[gq]);
 				c[1] = qn[k];
 				for (int l = 0; l < 3; l++)
@@ -896,7 +900,7 @@ fc_status fc_study_report(const fc_params *p, const char *out, fc_study *sin)
 				                   : "–";
 			}
 		}
-		st = fc_report_table(rep, 9, nrow, head, cells);
+		st = fc_report_table(rep, nc, nrow, head, cells);
 		fc_free(cells);
 		FC_TRY_GOTO(st, st, done);
 	}

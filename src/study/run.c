@@ -1138,8 +1138,8 @@ static fc_status cfd_run(const fc_params *p0, const char *out,
 	r->dp_box = mon_dp_box(&c, f);
 	r->dp_fruit = mon_dp_fruit(&c, f);
 	{
-		double net = fc_flow_side_flux(f, 0, 1);
-		double in = fc_flow_side_inflow(f, 0, 1);
+		double net;
+		double in = fc_flow_side_inflow(f, 0, 1, &net);
 		r->outlet_backflow = net > 0 ? in / net : (double)NAN;
 	}
 	FC_TRY_GOTO(st,

@@ -668,7 +668,7 @@ static void test_solid_and_hooks(void **state)
 	assert_true(fc_flow_side_pressure(f, 0, 0) > fc_flow_side_pressure(f, 0, 1));
 	/* the inward part: all of the inlet's flow; at the outlet, written by
 	 * hand, the faces of odd j taking air in */
-	FC_ASSERT_CLOSE(fc_flow_side_inflow(f, 0, 0), -in, 1e-12, 0);
+	FC_ASSERT_CLOSE(fc_flow_side_inflow(f, 0, 0, NULL), -in, 1e-12, 0);
 	double *uw = fc_flow_get(f, FC_FLOW_U);
 	double net = 0, back = 0;
 	for (int k = 0; k < g->n[2]; k++)
@@ -679,8 +679,10 @@ static void test_solid_and_hooks(void **state)
 			net += v * A;
 			back += j % 2 ? 0.5 * A : 0;
 		}
+	double net1;
 	FC_ASSERT_CLOSE(fc_flow_side_flux(f, 0, 1), net, 1e-14, 0);
-	FC_ASSERT_CLOSE(fc_flow_side_inflow(f, 0, 1), back, 1e-14, 0);
+	FC_ASSERT_CLOSE(fc_flow_side_inflow(f, 0, 1, &net1), back, 1e-14, 0);
+	FC_ASSERT_CLOSE(net1, net, 1e-14, 0);
 	assert_true(back > 0);
 	fc_flow_destroy(&f);
 	fc_grid_destroy(&g);
