@@ -111,7 +111,7 @@ typedef enum fc_flow_scheme {
 	FC_SCHEME_SMOOTH          /**< psi = 2 r^2 (1 + r) / (1 + r^2)^2 for r > 0, else 0:
 	                               bounded (TVD) and differentiable in the two
 	                               differences, for steady iterations that stall
-	                               on the corners of the others (docs/flow.md) */
+	                               under the others (docs/flow.md) */
 } fc_flow_scheme;
 
 /** Pressure-correction solvers. */
