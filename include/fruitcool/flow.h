@@ -113,6 +113,9 @@ typedef enum fc_flow_scheme {
 	                               differences, for steady iterations that stall
 	                               under the others (docs/flow.md) */
 } fc_flow_scheme;
+/** The last of them: the range checks of the flow's and the heat's
+ * options and the assembly's table end here. */
+#define FC_SCHEME_LAST FC_SCHEME_SMOOTH
 
 /** Pressure-correction solvers. */
 typedef enum fc_flow_psolver {

@@ -344,6 +344,8 @@ void fc_flow_assemble_transport(fc_flow *f, const fc_eqgeo *e,
 		{asm_vl_c, asm_vl_v}, {asm_mc_c, asm_mc_v}, {asm_ll_c, asm_ll_v},
 		{asm_sm_c, asm_sm_v}};
 	enum { ns = sizeof tab / sizeof tab[0] };
+	_Static_assert(ns == (int)FC_SCHEME_LAST + 1,
+	               "one assembly per convection scheme");
 	int s = (int)scheme;
 	if (s < 0 || s >= ns)
 		s = (int)FC_SCHEME_LIMITED_LINEAR;

@@ -83,7 +83,7 @@ fc_status fc_flow_check(const fc_grid_opts *go, const fc_flow_opts *o)
 	         FC_ERR_ARG, "flow: tolerances must be non-negative "
 	                     "(pressure_rtol in (0, 1))");
 	FC_CHECK((int)o->scheme >= 0 &&
-	                 (int)o->scheme <= (int)FC_SCHEME_SMOOTH,
+	                 (int)o->scheme <= (int)FC_SCHEME_LAST,
 	         FC_ERR_ARG, "flow: unknown convection scheme %d",
 	         (int)o->scheme);
 	int outlets = 0;

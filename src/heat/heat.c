@@ -460,7 +460,7 @@ fc_status fc_heat_solve(fc_flow *f, const fc_ib *ib, const fc_heat_opts *o,
 	                 (o->krylov == 0 ||
 	                  (o->krylov_rtol > 0 && o->krylov_rtol < 1)),
 	         FC_ERR_ARG, "heat: properties and counts must be positive");
-	FC_CHECK(o->scheme >= -1 && o->scheme <= (int)FC_SCHEME_SMOOTH,
+	FC_CHECK(o->scheme >= -1 && o->scheme <= (int)FC_SCHEME_LAST,
 	         FC_ERR_ARG, "heat: unknown convection scheme %d", o->scheme);
 	FC_CHECK(o->tri_t_wall || fabs(o->t_fruit - o->t_in) > 1e-9, FC_ERR_ARG,
 	         "heat: fruit and inlet temperatures are equal (%g degC): h "
